@@ -7,6 +7,8 @@
 //! | Plugin | Paper | What it adds |
 //! |---|---|---|
 //! | [`ScenePlugin`](scene::ScenePlugin) | III.B | `.3ds` loader (meshes, materials, textures, keyframer), placement of any scene |
+//! | [`RigPlugin`](rig::RigPlugin) | III.D–E | `.bvh` loader, motion library, prototype and glTF characters, retargeted playback, mouse pose editing (eq. 10), plausibility check |
+//! | [`PanelPlugin`](panel::PanelPlugin) | — | the egui panel: one window, one section per concern (not in `WalkthroughPlugins`: it needs a window) |
 //!
 //! Add them all with [`WalkthroughPlugins`], or one at a time.
 //!
@@ -20,6 +22,8 @@
 //! Every concern is a folder: a pure algorithm kernel (plain Rust and glam, no Bevy types,
 //! testable on its own) and a thin Bevy adapter.
 
+pub mod panel;
+pub mod rig;
 pub mod scene;
 
 use bevy::app::{PluginGroup, PluginGroupBuilder};
@@ -30,13 +34,21 @@ pub struct WalkthroughPlugins;
 
 impl PluginGroup for WalkthroughPlugins {
     fn build(self) -> PluginGroupBuilder {
-        PluginGroupBuilder::start::<Self>().add(scene::ScenePlugin)
+        PluginGroupBuilder::start::<Self>()
+            .add(scene::ScenePlugin)
+            .add(rig::RigPlugin::default())
     }
 }
 
 /// The most used types.
 pub mod prelude {
     pub use crate::WalkthroughPlugins;
+    pub use crate::panel::{PanelAppExt, PanelPlugin};
+    pub use crate::rig::{
+        BlendMotions, BvhAssetLabel, BvhLoaderSettings, BvhMotion, GltfRig, MotionLibrary,
+        PlayMotion, PoseCommand, PoseEdited, PoseEditor, PoseReport, PrototypeCharacter, Rig,
+        RigPlugin,
+    };
     pub use crate::scene::{
         Anchor, Fit, Placed, Placement, ScenePlaced, ScenePlugin, ThreeDs, ThreeDsAssetLabel,
         ThreeDsCamera, ThreeDsLoaderSettings,

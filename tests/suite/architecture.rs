@@ -5,7 +5,20 @@ use std::path::{Path, PathBuf};
 
 /// Files and folders that must not depend on Bevy (std, glam and thiserror only; `image` is
 /// allowed where a kernel makes pictures).
-const PURE: &[&str] = &["src/scene/three_ds", "src/scene/texture_lookup.rs"];
+const PURE: &[&str] = &[
+    "src/scene/three_ds",
+    "src/scene/texture_lookup.rs",
+    "src/rig/bvh",
+    "src/rig/dynamics.rs",
+    "src/rig/euler.rs",
+    "src/rig/limits.rs",
+    "src/rig/plausibility.rs",
+    "src/rig/pose_edit.rs",
+    "src/rig/prototype.rs",
+    "src/rig/retarget.rs",
+    "src/rig/skeleton.rs",
+    "src/rig/tube.rs",
+];
 
 fn rust_files(path: &Path) -> Vec<PathBuf> {
     if path.is_file() {

@@ -1,0 +1,442 @@
+//! A prototype character playing a motion-capture clip from the motion library; pause it and
+//! drag a bone with the mouse to repose it (paper III.E, eq. 10), with the joint's Euler angles
+//! and the plausibility report in the egui panel.
+//!
+//! ```text
+//! cargo run --release --example pose_editor
+//! cargo run --release --example pose_editor -- --bvh ../shared/corpus/bvh/01_01.bvh
+//! cargo run --release --example pose_editor -- --demo --screenshot out.png [--frames N]
+//! ```
+//!
+//! Mouse: left-drag a limb to turn its joint (the animation pauses), right-drag to orbit,
+//! wheel to zoom. Keys: Space pauses/resumes, Ctrl+Z / Ctrl+Y undo/redo. `--demo` scripts a
+//! drag of the left forearm through real pointer input (cursor and button events into Bevy
+//! picking) and prints what it did as JSON; `--screenshot` saves the window after `--frames`
+//! frames (default 200) and exits.
+//!
+//! The clip shipped in `assets/mocap/` is the first 8 s of CMU subject 01 trial 01 at 30 fps
+//! (see `assets/README.md`); a procedural "wave" clip is generated in code as a second clip
+//! to blend with.
+
+use std::f32::consts::PI;
+use std::path::PathBuf;
+
+use bevy::input::ButtonState;
+use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll, MouseButtonInput};
+use bevy::prelude::*;
+use bevy::render::view::screenshot::{Screenshot, save_to_disk};
+use bevy::window::{CursorMoved, PrimaryWindow, WindowEvent};
+use bevy_walkthrough::panel::{PanelPlugin, keyboard_free, pointer_free};
+use bevy_walkthrough::prelude::*;
+use bevy_walkthrough::rig::bvh;
+use bevy_walkthrough::rig::prototype::{self, Proportions};
+use bevy_walkthrough::rig::skeleton::{PoseClip, Skeleton};
+use bevy_walkthrough::rig::{BvhSource, CharacterMotions, PoseEditing};
+
+const SHIPPED: &str = "mocap/cmu_01_01_jumps.bvh";
+
+#[derive(Resource, Debug, Clone, Default)]
+struct Args {
+    bvh: Option<PathBuf>,
+    screenshot: Option<PathBuf>,
+    frames: u32,
+    demo: bool,
+}
+
+fn parse_args() -> Args {
+    let mut args = Args {
+        frames: 200,
+        ..default()
+    };
+    let mut it = std::env::args().skip(1);
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--bvh" => args.bvh = it.next().map(PathBuf::from),
+            "--screenshot" => args.screenshot = it.next().map(PathBuf::from),
+            "--frames" => args.frames = it.next().and_then(|n| n.parse().ok()).unwrap_or(200),
+            "--demo" => args.demo = true,
+            _ => {
+                eprintln!(
+                    "usage: pose_editor [--bvh FILE] [--demo] [--screenshot FILE.png [--frames N]]"
+                );
+                std::process::exit(2);
+            }
+        }
+    }
+    args
+}
+
+fn main() {
+    let args = parse_args();
+    App::new()
+        .add_plugins((
+            DefaultPlugins.set(WindowPlugin {
+                primary_window: Some(Window {
+                    title: "bevy_walkthrough: pose editor".into(),
+                    resolution: (1280, 720).into(),
+                    ..default()
+                }),
+                ..default()
+            }),
+            RigPlugin::default(),
+            PanelPlugin,
+        ))
+        .insert_resource(args)
+        .init_resource::<Orbit>()
+        .add_systems(Startup, (setup, load_clips))
+        .add_systems(
+            Update,
+            (
+                start_playing,
+                orbit_camera.run_if(pointer_free),
+                shortcuts.run_if(keyboard_free),
+                demo_script,
+                screenshot_and_exit,
+            ),
+        )
+        .run();
+}
+
+#[derive(Resource)]
+struct Hero(Entity);
+
+#[derive(Component)]
+struct MainCamera;
+
+/// Orbit camera state.
+#[derive(Resource)]
+struct Orbit {
+    yaw: f32,
+    pitch: f32,
+    distance: f32,
+    target: Vec3,
+}
+
+impl Default for Orbit {
+    fn default() -> Self {
+        Self {
+            yaw: 0.5,
+            pitch: 0.18,
+            distance: 4.2,
+            target: Vec3::new(0.0, 0.95, 0.0),
+        }
+    }
+}
+
+fn setup(
+    mut commands: Commands,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+) {
+    let hero = commands.spawn(PrototypeCharacter::default()).id();
+    commands.insert_resource(Hero(hero));
+    commands.spawn((
+        Mesh3d(meshes.add(Plane3d::default().mesh().size(30.0, 30.0))),
+        MeshMaterial3d(materials.add(StandardMaterial {
+            base_color: Color::srgb(0.32, 0.36, 0.34),
+            perceptual_roughness: 0.95,
+            ..default()
+        })),
+    ));
+    commands.spawn((Camera3d::default(), MainCamera, Transform::default()));
+    commands.spawn((
+        DirectionalLight {
+            illuminance: 9000.0,
+            shadow_maps_enabled: true,
+            ..default()
+        },
+        Transform::from_xyz(3.0, 7.0, 4.0).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+    commands.insert_resource(GlobalAmbientLight {
+        brightness: 350.0,
+        ..default()
+    });
+}
+
+/// A procedural wave: the right arm rises and the forearm swings (2 s, 30 fps).
+fn wave_clip() -> (Skeleton, PoseClip) {
+    let s = prototype::skeleton(&Proportions::default());
+    let (arm, fore, spine) = (
+        s.find("RightArm").unwrap_or(0),
+        s.find("RightForeArm").unwrap_or(0),
+        s.find("Spine").unwrap_or(0),
+    );
+    let poses = (0..61)
+        .map(|f| {
+            let t = f as f32 / 60.0;
+            let mut pose = s.rest_pose();
+            pose.rotations[arm] = Quat::from_rotation_z(1.1 + 0.1 * (2.0 * PI * t).sin());
+            pose.rotations[fore] = Quat::from_rotation_y(-0.9 - 0.6 * (4.0 * PI * t).sin());
+            pose.rotations[spine] = Quat::from_rotation_z(0.05 * (2.0 * PI * t).sin());
+            pose
+        })
+        .collect();
+    (
+        s,
+        PoseClip {
+            frame_time: 1.0 / 30.0,
+            poses,
+        },
+    )
+}
+
+fn load_clips(args: Res<Args>, assets: Res<AssetServer>, mut library: ResMut<MotionLibrary>) {
+    match &args.bvh {
+        Some(path) => match std::fs::read(path)
+            .map_err(|e| e.to_string())
+            .and_then(|b| bvh::parse(&b).map_err(|e| e.to_string()))
+            .and_then(|file| {
+                bvh::to_rig(&file, 1.0)
+                    .map(|rig| BvhSource { bvh: file, rig })
+                    .map_err(|e| e.to_string())
+            }) {
+            Ok(source) => library.insert_bvh("mocap", &source, path.display().to_string()),
+            Err(e) => eprintln!("{}: {e}", path.display()),
+        },
+        None => library.load("mocap", assets.load(SHIPPED)),
+    }
+    let (skeleton, poses) = wave_clip();
+    library.insert("wave", skeleton, poses);
+}
+
+/// Plays the mocap clip once the character has it.
+fn start_playing(
+    hero: Res<Hero>,
+    rigs: Query<&Rig>,
+    motions: Query<&CharacterMotions>,
+    mut play: MessageWriter<PlayMotion>,
+    mut started: Local<bool>,
+) {
+    if *started {
+        return;
+    }
+    let Some(prepared) = rigs
+        .get(hero.0)
+        .ok()
+        .and_then(|r| motions.get(r.player).ok())
+    else {
+        return;
+    };
+    if prepared.get("mocap").is_some() {
+        play.write(PlayMotion {
+            character: hero.0,
+            clip: "mocap".into(),
+            transition: default(),
+            repeat: true,
+        });
+        *started = true;
+    }
+}
+
+/// Right-drag orbits, the wheel zooms; the target follows the character's hips.
+#[allow(clippy::too_many_arguments)]
+fn orbit_camera(
+    mut orbit: ResMut<Orbit>,
+    editor: Res<PoseEditor>,
+    buttons: Res<ButtonInput<MouseButton>>,
+    motion: Res<AccumulatedMouseMotion>,
+    scroll: Res<AccumulatedMouseScroll>,
+    hero: Res<Hero>,
+    rigs: Query<&Rig>,
+    globals: Query<&GlobalTransform>,
+    mut cameras: Query<&mut Transform, With<MainCamera>>,
+    time: Res<Time>,
+) {
+    if buttons.pressed(MouseButton::Right) && editor.drag.is_none() {
+        orbit.yaw -= motion.delta.x * 0.006;
+        orbit.pitch = (orbit.pitch + motion.delta.y * 0.004).clamp(-0.2, 1.3);
+    }
+    orbit.distance = (orbit.distance * (1.0 - 0.1 * scroll.delta.y)).clamp(1.0, 20.0);
+    if let Some(hips) = rigs
+        .get(hero.0)
+        .ok()
+        .and_then(|r| r.joints.first())
+        .and_then(|&e| globals.get(e).ok())
+    {
+        let wanted = Vec3::new(hips.translation().x, 0.95, hips.translation().z);
+        let k = 1.0 - (-3.0 * time.delta_secs()).exp();
+        orbit.target = orbit.target.lerp(wanted, k);
+    }
+    let offset = Vec3::new(
+        orbit.yaw.sin() * orbit.pitch.cos(),
+        orbit.pitch.sin(),
+        orbit.yaw.cos() * orbit.pitch.cos(),
+    ) * orbit.distance;
+    for mut t in &mut cameras {
+        *t = Transform::from_translation(orbit.target + offset).looking_at(orbit.target, Vec3::Y);
+    }
+}
+
+fn shortcuts(
+    keys: Res<ButtonInput<KeyCode>>,
+    hero: Res<Hero>,
+    editing: Query<(), With<PoseEditing>>,
+    mut commands: MessageWriter<PoseCommand>,
+) {
+    let ctrl = keys.any_pressed([KeyCode::ControlLeft, KeyCode::ControlRight]);
+    if ctrl && keys.just_pressed(KeyCode::KeyZ) {
+        commands.write(PoseCommand::Undo);
+    }
+    if ctrl && keys.just_pressed(KeyCode::KeyY) {
+        commands.write(PoseCommand::Redo);
+    }
+    if keys.just_pressed(KeyCode::Space) {
+        let character = hero.0;
+        commands.write(if editing.contains(character) {
+            PoseCommand::StopEditing { character }
+        } else {
+            PoseCommand::StartEditing { character }
+        });
+    }
+}
+
+/// `--demo`: pauses, then drags the left forearm with real pointer input and reports.
+#[allow(clippy::too_many_arguments)]
+fn demo_script(
+    args: Res<Args>,
+    hero: Res<Hero>,
+    rigs: Query<&Rig>,
+    globals: Query<&GlobalTransform>,
+    transforms: Query<&Transform>,
+    cameras: Query<(&Camera, &GlobalTransform), With<MainCamera>>,
+    window: Query<Entity, With<PrimaryWindow>>,
+    editor: Res<PoseEditor>,
+    reports: Query<&PoseReport>,
+    mut window_events: MessageWriter<WindowEvent>,
+    mut cursor: MessageWriter<CursorMoved>,
+    mut buttons: MessageWriter<MouseButtonInput>,
+    mut commands: MessageWriter<PoseCommand>,
+    mut frame: Local<u32>,
+    mut start: Local<Option<(Vec2, Quat)>>,
+) {
+    if !args.demo {
+        return;
+    }
+    *frame += 1;
+    let (Ok(rig), Ok(window)) = (rigs.get(hero.0), window.single()) else {
+        return;
+    };
+    let Some(elbow) = rig.skeleton.find("LeftForeArm") else {
+        return;
+    };
+    let hand = rig.skeleton.find("LeftHand").unwrap_or(elbow);
+    let press_at = args.frames.saturating_sub(60).max(40);
+    let mut move_to = |p: Vec2| {
+        window_events.write(WindowEvent::CursorMoved(CursorMoved {
+            window,
+            position: p,
+            delta: None,
+        }));
+        cursor.write(CursorMoved {
+            window,
+            position: p,
+            delta: None,
+        });
+    };
+    let f = *frame;
+    if f == press_at - 10 {
+        commands.write(PoseCommand::StartEditing { character: hero.0 });
+    } else if f == press_at - 4 {
+        let (Ok((camera, cam)), Ok(a), Ok(b)) = (
+            cameras.single(),
+            globals.get(rig.joints[elbow]),
+            globals.get(rig.joints[hand]),
+        ) else {
+            return;
+        };
+        let mid = (a.translation() + b.translation()) * 0.5;
+        if let Ok(p) = camera.world_to_viewport(cam, mid) {
+            let before = transforms
+                .get(rig.joints[elbow])
+                .map_or(Quat::IDENTITY, |t| t.rotation);
+            *start = Some((p, before));
+            move_to(p);
+        }
+    } else if let Some((p, before)) = *start {
+        let step = Vec2::new(-7.0, -9.0);
+        if f == press_at {
+            let event = MouseButtonInput {
+                button: MouseButton::Left,
+                state: ButtonState::Pressed,
+                window,
+            };
+            window_events.write(WindowEvent::MouseButtonInput(event));
+            buttons.write(event);
+        } else if f > press_at && f <= press_at + 12 {
+            move_to(p + step * (f - press_at) as f32);
+        } else if f == press_at + 14 {
+            let event = MouseButtonInput {
+                button: MouseButton::Left,
+                state: ButtonState::Released,
+                window,
+            };
+            window_events.write(WindowEvent::MouseButtonInput(event));
+            buttons.write(event);
+        } else if f == press_at + 20 {
+            report_demo(
+                rig,
+                elbow,
+                before,
+                &transforms,
+                &editor,
+                reports.get(hero.0).ok(),
+            );
+        }
+    }
+}
+
+fn report_demo(
+    rig: &Rig,
+    elbow: usize,
+    before: Quat,
+    transforms: &Query<&Transform>,
+    editor: &PoseEditor,
+    report: Option<&PoseReport>,
+) {
+    let after = transforms
+        .get(rig.joints[elbow])
+        .map_or(before, |t| t.rotation);
+    let euler = editor.order.to_euler(after).map(f32::to_degrees).to_array();
+    let offending: Vec<String> = report
+        .map(|r| {
+            r.offending()
+                .iter()
+                .map(|&j| format!("{:?}", rig.joint_name(j)))
+                .collect()
+        })
+        .unwrap_or_default();
+    println!(
+        "{{\"dragged\": {:?}, \"selected\": {:?}, \"turned_degrees\": {:.2}, \"euler_{}\": [{:.2}, {:.2}, {:.2}], \"plausible\": {}, \"offending\": [{}], \"undo\": {}}}",
+        rig.joint_name(elbow),
+        editor.selected.map(|s| rig.joint_name(s.joint)),
+        before.angle_between(after).to_degrees(),
+        editor.order.name(),
+        euler[0],
+        euler[1],
+        euler[2],
+        report.is_some_and(|r| r.0.is_plausible()),
+        offending.join(", "),
+        editor.history.can_undo(),
+    );
+}
+
+/// `--screenshot`: saves the window after `--frames` frames, then exits.
+fn screenshot_and_exit(
+    args: Res<Args>,
+    mut commands: Commands,
+    mut frame: Local<u32>,
+    mut exit: MessageWriter<AppExit>,
+) {
+    let Some(path) = &args.screenshot else {
+        return;
+    };
+    *frame += 1;
+    if *frame == args.frames {
+        commands
+            .spawn(Screenshot::primary_window())
+            .observe(save_to_disk(path.clone()));
+    }
+    if *frame == args.frames + 15 {
+        exit.write(AppExit::Success);
+    }
+}

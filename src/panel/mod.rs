@@ -1,0 +1,160 @@
+//! The walkthrough's egui panel: one window, one collapsible section per concern.
+//!
+//! A section is a system taking the section's `egui::Ui` as input
+//! (`InMut<egui::Ui>`) plus any system parameters; concerns register theirs with
+//! [`PanelAppExt::add_panel_section`] and the panel runs them in order inside its window, in
+//! bevy_egui's [`EguiPrimaryContextPass`]. Sections read state and send messages (the rig
+//! sections send [`PoseCommand`](crate::rig::PoseCommand) and
+//! [`PlayMotion`](crate::rig::PlayMotion)) rather than mutating other concerns directly.
+//!
+//! Input: the panel takes the pointer only where egui wants it. bevy_egui's picking backend
+//! reports the panel as a hit above every camera (`EguiPickingOrder`), so bone proxies and
+//! other pickables under the panel get no events; cameras and shortcuts should check
+//! [`pointer_free`] / [`keyboard_free`] (they read bevy_egui's `EguiWantsInput`).
+//!
+//! | section | module | shows |
+//! |---|---|---|
+//! | Motion | [`motion`] | library clips, play, blend |
+//! | Pose | [`pose`] | selected joint, Euler fields, undo/redo, save key, write BVH, plausibility |
+
+pub mod motion;
+pub mod pose;
+
+use bevy::ecs::system::SystemId;
+use bevy::prelude::*;
+use bevy_egui::input::EguiWantsInput;
+use bevy_egui::{EguiContext, EguiPlugin, EguiPrimaryContextPass, PrimaryEguiContext, egui};
+
+/// One registered section.
+#[derive(Debug, Clone)]
+pub struct PanelSection {
+    /// Header text.
+    pub title: String,
+    /// Sections are shown by increasing order.
+    pub order: i32,
+    /// Open on first show.
+    pub default_open: bool,
+    /// The system drawing the section.
+    pub system: SystemId<InMut<'static, egui::Ui>>,
+}
+
+/// The registered sections.
+#[derive(Resource, Debug, Default, Clone)]
+pub struct PanelSections(pub Vec<PanelSection>);
+
+/// Settings of the panel window.
+#[derive(Resource, Debug, Clone)]
+pub struct PanelSettings {
+    /// Window title.
+    pub title: String,
+    /// Show the window.
+    pub visible: bool,
+    /// Where the window first appears (logical pixels from the top left).
+    pub position: Vec2,
+    /// Its initial width.
+    pub width: f32,
+}
+
+impl Default for PanelSettings {
+    fn default() -> Self {
+        Self {
+            title: "Walkthrough".into(),
+            visible: true,
+            position: Vec2::new(12.0, 12.0),
+            width: 300.0,
+        }
+    }
+}
+
+/// Adding panel sections to an app.
+pub trait PanelAppExt {
+    /// Registers `system` as the panel section `title` (shown by increasing `order`).
+    fn add_panel_section<M>(
+        &mut self,
+        title: impl Into<String>,
+        order: i32,
+        system: impl IntoSystem<InMut<'static, egui::Ui>, (), M> + 'static,
+    ) -> &mut Self;
+}
+
+impl PanelAppExt for App {
+    fn add_panel_section<M>(
+        &mut self,
+        title: impl Into<String>,
+        order: i32,
+        system: impl IntoSystem<InMut<'static, egui::Ui>, (), M> + 'static,
+    ) -> &mut Self {
+        let id = self.world_mut().register_system(system);
+        let mut sections = self
+            .world_mut()
+            .get_resource_or_insert_with(PanelSections::default);
+        sections.0.push(PanelSection {
+            title: title.into(),
+            order,
+            default_open: true,
+            system: id,
+        });
+        sections.0.sort_by_key(|s| s.order);
+        self
+    }
+}
+
+/// The panel: bevy_egui (added if missing), the window and the rig's sections.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct PanelPlugin;
+
+impl Plugin for PanelPlugin {
+    fn build(&self, app: &mut App) {
+        if !app.is_plugin_added::<EguiPlugin>() {
+            app.add_plugins(EguiPlugin::default());
+        }
+        app.init_resource::<PanelSections>()
+            .init_resource::<PanelSettings>()
+            .init_resource::<pose::PosePanelState>()
+            .init_resource::<motion::MotionPanelState>()
+            .add_systems(EguiPrimaryContextPass, show_panel)
+            .add_panel_section("Motion library", 20, motion::motion_section)
+            .add_panel_section("Pose editor", 30, pose::pose_section);
+    }
+}
+
+/// True unless egui wants the pointer (over the panel, or dragging one of its widgets).
+pub fn pointer_free(egui: Option<Res<EguiWantsInput>>) -> bool {
+    egui.is_none_or(|e| !e.wants_any_pointer_input())
+}
+
+/// True unless egui wants the keyboard (a text field has focus).
+pub fn keyboard_free(egui: Option<Res<EguiWantsInput>>) -> bool {
+    egui.is_none_or(|e| !e.wants_any_keyboard_input())
+}
+
+/// Draws the window and runs every section inside it.
+pub fn show_panel(world: &mut World) {
+    let ctx = {
+        let mut query = world.query_filtered::<&mut EguiContext, With<PrimaryEguiContext>>();
+        let Ok(mut context) = query.single_mut(world) else {
+            return;
+        };
+        context.get_mut().clone()
+    };
+    let settings = world.resource::<PanelSettings>().clone();
+    if !settings.visible {
+        return;
+    }
+    let sections = world.resource::<PanelSections>().0.clone();
+    egui::Window::new(settings.title)
+        .default_pos(egui::pos2(settings.position.x, settings.position.y))
+        .default_width(settings.width)
+        .vscroll(true)
+        .show(&ctx, |ui| {
+            for section in &sections {
+                egui::CollapsingHeader::new(&section.title)
+                    .default_open(section.default_open)
+                    .show(ui, |ui| {
+                        if let Err(e) = world.run_system_with(section.system, ui) {
+                            ui.label(format!("section failed: {e}"));
+                        }
+                    });
+            }
+        });
+}

@@ -1,0 +1,119 @@
+//! [`RigPlugin`]: the BVH loader, the motion library, characters, playback, pose editing and
+//! the plausibility check.
+
+use bevy::app::AnimationSystems;
+use bevy::gizmos::config::GizmoConfigStore;
+use bevy::picking::mesh_picking::MeshPickingPlugin;
+use bevy::prelude::*;
+
+use super::character::RigJoint;
+use super::check::{PlausibilityConfig, check_poses, draw_rig_gizmos, highlight_proxies};
+use super::editor::{PoseCommand, PoseEditor, apply_pose_commands};
+use super::library::{MotionLibrary, import_loaded_motions};
+use super::loader::{BvhLoader, BvhMotion, BvhSource, EXTENSIONS, RigSkeleton};
+use super::picking::{
+    BoneProxy, ProxyMaterials, drag_bone, end_bone_drag, press_bone, spawn_bone_proxies,
+    start_bone_drag,
+};
+use super::playback::{BlendMotions, PlayMotion, play_motions, sync_character_motions};
+use super::spawn::{build_prototypes, rig_gltf_skins};
+
+/// Character rigs, the motion library and mouse pose editing (paper III.D–E).
+///
+/// ```no_run
+/// use bevy::prelude::*;
+/// use bevy_walkthrough::prelude::*;
+///
+/// fn spawn(mut commands: Commands, assets: Res<AssetServer>, mut library: ResMut<MotionLibrary>) {
+///     library.load("jump", assets.load("mocap/01_01.bvh"));
+///     commands.spawn(PrototypeCharacter::default());
+/// }
+///
+/// App::new().add_plugins((DefaultPlugins, RigPlugin::default())).add_systems(Startup, spawn).run();
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct RigPlugin {
+    /// Add Bevy's `MeshPickingPlugin` (not a default plugin) so bone proxies can be picked.
+    /// Turn off in apps without `PickingPlugin` (headless tests).
+    pub mesh_picking: bool,
+}
+
+impl Default for RigPlugin {
+    fn default() -> Self {
+        Self { mesh_picking: true }
+    }
+}
+
+/// System sets of [`RigPlugin`].
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum RigSystems {
+    /// In [`Update`]: import loaded clips, build characters and proxies, retarget library
+    /// clips onto them, handle play and editor requests.
+    Prepare,
+    /// In [`PostUpdate`], after animation and before transform propagation: check poses and
+    /// highlight offending joints.
+    Check,
+}
+
+impl Plugin for RigPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_asset::<BvhMotion>()
+            .init_asset::<RigSkeleton>()
+            .init_asset::<BvhSource>()
+            .preregister_asset_loader::<BvhLoader>(EXTENSIONS)
+            .init_resource::<MotionLibrary>()
+            .init_resource::<PoseEditor>()
+            .init_resource::<PlausibilityConfig>()
+            .add_message::<PlayMotion>()
+            .add_message::<BlendMotions>()
+            .add_message::<PoseCommand>()
+            .register_type::<RigJoint>()
+            .register_type::<BoneProxy>()
+            .configure_sets(
+                PostUpdate,
+                RigSystems::Check
+                    .after(AnimationSystems)
+                    .before(TransformSystems::Propagate),
+            )
+            .add_systems(
+                Update,
+                (
+                    import_loaded_motions,
+                    build_prototypes,
+                    spawn_bone_proxies,
+                    sync_character_motions,
+                    play_motions,
+                    apply_pose_commands,
+                )
+                    .chain()
+                    .in_set(RigSystems::Prepare),
+            )
+            .add_systems(
+                Update,
+                draw_rig_gizmos
+                    .run_if(resource_exists::<GizmoConfigStore>)
+                    .after(RigSystems::Prepare),
+            )
+            .add_systems(
+                PostUpdate,
+                (check_poses, highlight_proxies)
+                    .chain()
+                    .in_set(RigSystems::Check),
+            )
+            .add_observer(press_bone)
+            .add_observer(start_bone_drag)
+            .add_observer(drag_bone)
+            .add_observer(end_bone_drag)
+            .add_observer(rig_gltf_skins);
+        if self.mesh_picking && !app.is_plugin_added::<MeshPickingPlugin>() {
+            app.add_plugins(MeshPickingPlugin);
+        }
+    }
+
+    fn finish(&self, app: &mut App) {
+        app.init_asset_loader::<BvhLoader>();
+        if app.world().contains_resource::<Assets<StandardMaterial>>() {
+            app.init_resource::<ProxyMaterials>();
+        }
+    }
+}
