@@ -99,7 +99,8 @@ impl PanelAppExt for App {
     }
 }
 
-/// The panel: bevy_egui (added if missing), the window and the rig's sections.
+/// The panel: bevy_egui (added if missing), the window, and each concern's sections (see the
+/// module table).
 #[derive(Debug, Default, Clone, Copy)]
 pub struct PanelPlugin;
 
@@ -110,11 +111,10 @@ impl Plugin for PanelPlugin {
         }
         app.init_resource::<PanelSections>()
             .init_resource::<PanelSettings>()
-            .init_resource::<pose::PosePanelState>()
-            .init_resource::<motion::MotionPanelState>()
-            .add_systems(EguiPrimaryContextPass, show_panel)
-            .add_panel_section("Motion library", 20, motion::motion_section)
-            .add_panel_section("Pose editor", 30, pose::pose_section);
+            .add_systems(EguiPrimaryContextPass, show_panel);
+        // Each concern's module registers its own sections and their state.
+        motion::add_section(app);
+        pose::add_section(app);
     }
 }
 

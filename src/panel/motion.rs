@@ -7,8 +7,16 @@ use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 use bevy_egui::egui;
 
+use super::PanelAppExt;
+
 use super::pose::current_character;
 use crate::rig::{BlendMotions, CharacterMotions, MotionLibrary, PlayMotion, PoseEditor, Rig};
+
+/// Registers the "Motion library" section (order 20) and its state.
+pub fn add_section(app: &mut App) {
+    app.init_resource::<MotionPanelState>()
+        .add_panel_section("Motion library", 20, motion_section);
+}
 
 /// What the section remembers between frames.
 #[derive(Resource, Debug, Clone)]

@@ -6,6 +6,8 @@ use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 use bevy_egui::egui;
 
+use super::PanelAppExt;
+
 use crate::rig::check::describe_issue;
 use crate::rig::editor::selected_euler;
 use crate::rig::euler::EulerOrder;
@@ -14,6 +16,12 @@ use crate::rig::{
     CharacterMotions, DragMapping, MotionLibrary, PoseCommand, PoseEditing, PoseEditor, PoseReport,
     Rig, SelectedJoint,
 };
+
+/// Registers the "Pose editor" section (order 30) and its state.
+pub fn add_section(app: &mut App) {
+    app.init_resource::<PosePanelState>()
+        .add_panel_section("Pose editor", 30, pose_section);
+}
 
 /// What the section remembers between frames.
 #[derive(Resource, Debug, Clone, Default)]
