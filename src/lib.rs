@@ -7,6 +7,7 @@
 //! | Plugin | Paper | What it adds |
 //! |---|---|---|
 //! | [`ScenePlugin`](scene::ScenePlugin) | III.B | `.3ds` loader (meshes, materials, textures, keyframer), placement of any scene |
+//! | [`LodPlugin`](lod::LodPlugin) | III.F | improved QEM simplifier; `AutoLod` builds LOD chains off-frame and switches them by distance |
 //!
 //! Add them all with [`WalkthroughPlugins`], or one at a time.
 //!
@@ -20,6 +21,7 @@
 //! Every concern is a folder: a pure algorithm kernel (plain Rust and glam, no Bevy types,
 //! testable on its own) and a thin Bevy adapter.
 
+pub mod lod;
 pub mod scene;
 
 use bevy::app::{PluginGroup, PluginGroupBuilder};
@@ -30,13 +32,16 @@ pub struct WalkthroughPlugins;
 
 impl PluginGroup for WalkthroughPlugins {
     fn build(self) -> PluginGroupBuilder {
-        PluginGroupBuilder::start::<Self>().add(scene::ScenePlugin)
+        PluginGroupBuilder::start::<Self>()
+            .add(scene::ScenePlugin)
+            .add(lod::LodPlugin)
     }
 }
 
 /// The most used types.
 pub mod prelude {
     pub use crate::WalkthroughPlugins;
+    pub use crate::lod::{AutoLod, LodGroup, LodPlugin, LodStats, LodView};
     pub use crate::scene::{
         Anchor, Fit, Placed, Placement, ScenePlaced, ScenePlugin, ThreeDs, ThreeDsAssetLabel,
         ThreeDsCamera, ThreeDsLoaderSettings,

@@ -5,7 +5,13 @@ use std::path::{Path, PathBuf};
 
 /// Files and folders that must not depend on Bevy (std, glam and thiserror only; `image` is
 /// allowed where a kernel makes pictures).
-const PURE: &[&str] = &["src/scene/three_ds", "src/scene/texture_lookup.rs"];
+const PURE: &[&str] = &[
+    "src/scene/three_ds",
+    "src/scene/texture_lookup.rs",
+    "src/lod/qem",
+    "src/lod/chain.rs",
+    "src/lod/metrics.rs",
+];
 
 fn rust_files(path: &Path) -> Vec<PathBuf> {
     if path.is_file() {

@@ -6,4 +6,5 @@
 mod app;
 mod architecture;
 mod corpus;
+mod lod;
 mod scene;

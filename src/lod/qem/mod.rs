@@ -1,0 +1,406 @@
+//! Improved QEM mesh simplifier (paper III.F), pure Rust over slices and glam.
+//!
+//! [`simplify`] reduces an indexed triangle mesh by greedy edge collapses ordered by
+//! Garland–Heckbert quadric error, with the paper's improvements: vertex quadrics weighted by
+//! discrete Gaussian curvature (eqs. 11–12, [`curvature`]), boundary handling ("if it is a
+//! boundary, set Δ(h) = inf", or boundary-plane quadrics), and a priority queue re-costed after
+//! each collapse. The pipeline, one named step each:
+//!
+//! 1. **Validate** the input ([`MeshData::validate`]): index range, attribute lengths, finite
+//!    positions. Bad input is an error, never a panic.
+//! 2. **Weld** vertices by position into points ([`topology::weld_positions`]) and group
+//!    corners into attribute *wedges* ([`attributes::build_wedges`]); drop triangles that use a
+//!    point twice.
+//! 3. **Normalise** positions into the unit cube (`f64`), so thresholds and results do not
+//!    depend on the model's scale.
+//! 4. **Classify** points and edges ([`topology::classify`]): interior, border, seam,
+//!    non-manifold; then apply the border and seam policies of [`SimplifyOptions`].
+//! 5. **Quadrics** ([`setup`]): area-weighted face planes, scaled per vertex by the curvature
+//!    weight, plus border, seam and (optionally) crease edge planes and a small regulariser.
+//! 6. **Collapse** ([`collapse`]): a monotone radix queue ([`heap`]) with lazy invalidation,
+//!    validity checks (link condition, flips, degenerate triangles, seams), a local deviation
+//!    bound that re-queues collapses which would move the surface further than their quadric
+//!    says, and re-costing of the kept point's edges; stop at the target triangle count or the
+//!    error limit.
+//! 7. **Output** ([`attributes::compact_output`]): live triangles over the wedges still used,
+//!    attributes interpolated where vertices moved, positions back in model units.
+//!
+//! ```
+//! use bevy_walkthrough::lod::qem::{simplify, MeshData, SimplifyOptions, StopReason};
+//! use glam::Vec3;
+//! // A 9×9 grid of a flat square: 128 triangles that can all but vanish in error terms.
+//! let n = 9u32;
+//! let positions = (0..n * n).map(|i| Vec3::new((i % n) as f32, (i / n) as f32, 0.0)).collect();
+//! let mut indices = Vec::new();
+//! for j in 0..n - 1 {
+//!     for i in 0..n - 1 {
+//!         let a = j * n + i;
+//!         indices.extend([a, a + 1, a + n + 1, a, a + n + 1, a + n]);
+//!     }
+//! }
+//! let mesh = MeshData { positions, indices, ..Default::default() };
+//! let out = simplify(&mesh, &SimplifyOptions::to_triangles(8)).unwrap();
+//! assert_eq!(out.triangles, 8);
+//! assert_eq!(out.stop, StopReason::ReachedTarget);
+//! assert!(out.relative_error < 1e-3, "a plane stays a plane");
+//! ```
+
+pub mod attributes;
+pub mod collapse;
+pub mod corners;
+pub mod curvature;
+pub mod heap;
+pub mod order;
+pub mod quadric;
+pub mod setup;
+pub mod topology;
+pub mod validate;
+
+use glam::{Vec2, Vec3, Vec4};
+
+/// An indexed triangle mesh with optional per-vertex attributes.
+///
+/// Every attribute vector is either empty (absent) or has one entry per position.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct MeshData {
+    /// Vertex positions.
+    pub positions: Vec<Vec3>,
+    /// Triangle list, three indices per triangle.
+    pub indices: Vec<u32>,
+    /// Unit normals.
+    pub normals: Vec<Vec3>,
+    /// First UV set.
+    pub uv0: Vec<Vec2>,
+    /// Vertex colours.
+    pub colors: Vec<Vec4>,
+    /// Joint indices of a skinned mesh.
+    pub joint_indices: Vec<[u16; 4]>,
+    /// Joint weights of a skinned mesh.
+    pub joint_weights: Vec<Vec4>,
+    /// Material (or any group id) per triangle: empty, or one per triangle. Borders between
+    /// materials are kept like UV seams.
+    pub triangle_materials: Vec<u32>,
+}
+
+impl MeshData {
+    /// Number of triangles.
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len() / 3
+    }
+
+    /// Whether any per-vertex attribute besides the position is present.
+    pub fn has_attributes(&self) -> bool {
+        !(self.normals.is_empty()
+            && self.uv0.is_empty()
+            && self.colors.is_empty()
+            && self.joint_indices.is_empty()
+            && self.joint_weights.is_empty())
+    }
+
+    /// Checks sizes, index range and finiteness.
+    ///
+    /// ```
+    /// use bevy_walkthrough::lod::qem::{MeshData, QemError};
+    /// use glam::Vec3;
+    /// let mesh = MeshData { positions: vec![Vec3::ZERO; 2], indices: vec![0, 1, 2], ..Default::default() };
+    /// assert!(matches!(mesh.validate(), Err(QemError::IndexOutOfRange { index: 2, .. })));
+    /// ```
+    pub fn validate(&self) -> Result<(), QemError> {
+        let n = self.positions.len();
+        if n > u32::MAX as usize / 2 {
+            return Err(QemError::TooManyVertices(n));
+        }
+        if !self.indices.len().is_multiple_of(3) {
+            return Err(QemError::IndexCount(self.indices.len()));
+        }
+        if let Some((at, &index)) = self
+            .indices
+            .iter()
+            .enumerate()
+            .find(|(_, i)| **i as usize >= n)
+        {
+            return Err(QemError::IndexOutOfRange {
+                at,
+                index,
+                vertices: n,
+            });
+        }
+        let lengths = [
+            ("normals", self.normals.len()),
+            ("uv0", self.uv0.len()),
+            ("colors", self.colors.len()),
+            ("joint_indices", self.joint_indices.len()),
+            ("joint_weights", self.joint_weights.len()),
+        ];
+        for (attribute, len) in lengths {
+            if len != 0 && len != n {
+                return Err(QemError::AttributeLength {
+                    attribute,
+                    len,
+                    expected: n,
+                });
+            }
+        }
+        let tris = self.triangle_count();
+        if !self.triangle_materials.is_empty() && self.triangle_materials.len() != tris {
+            return Err(QemError::AttributeLength {
+                attribute: "triangle_materials",
+                len: self.triangle_materials.len(),
+                expected: tris,
+            });
+        }
+        match self.positions.iter().position(|p| !p.is_finite()) {
+            Some(v) => Err(QemError::NonFinitePosition(v)),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Where a collapsed edge's merged vertex goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Placement {
+    /// The quadric's minimiser (3×3 solve), falling back to the best of endpoints and
+    /// midpoint; attributes are interpolated. Compare with `meshopt::simplify_with_update`.
+    #[default]
+    Optimal,
+    /// One of the endpoints: the output uses a subset of the input vertices, unchanged.
+    /// Compare with `meshopt::simplify`.
+    Endpoints,
+}
+
+/// How open borders are treated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BoundaryMode {
+    /// Border vertices never move or disappear (the paper's infinite cost): the border is kept
+    /// exactly, so LOD pieces that meet along it never crack.
+    Lock,
+    /// Border vertices slide along the border, held there by edge-plane quadrics weighted by
+    /// [`SimplifyOptions::boundary_weight`].
+    #[default]
+    Planes,
+}
+
+/// How attribute seams (UV, hard normals, material borders) are treated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SeamMode {
+    /// Seam vertices never move or disappear.
+    Lock,
+    /// Seam vertices collapse only along the seam onto another seam vertex, keeping its
+    /// position and attributes, so both sides of the seam stay matched.
+    #[default]
+    Slide,
+}
+
+/// Settings of [`simplify`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimplifyOptions {
+    /// Stop once this many triangles or fewer are left (0: as far as the error limit and
+    /// topology allow).
+    pub target_triangles: usize,
+    /// Stop before a collapse whose error exceeds this fraction of the bounding-box diagonal
+    /// (`f32::INFINITY`: no limit).
+    pub max_error: f32,
+    /// Vertex placement.
+    pub placement: Placement,
+    /// Border policy.
+    pub boundary: BoundaryMode,
+    /// Weight of border edge planes relative to face planes (with [`BoundaryMode::Planes`]).
+    pub boundary_weight: f32,
+    /// Seam policy.
+    pub seams: SeamMode,
+    /// Curvature weighting strength `s` in `w = 1 + s·k` (0: plain QEM).
+    pub curvature_strength: f32,
+    /// The paper's boundary threshold `w` applied to creases: a manifold edge whose face
+    /// normals have a cosine below this gets edge-plane quadrics like a border (`None`: off).
+    pub crease_threshold: Option<f32>,
+}
+
+impl Default for SimplifyOptions {
+    fn default() -> Self {
+        Self {
+            target_triangles: 0,
+            max_error: f32::INFINITY,
+            placement: Placement::Optimal,
+            boundary: BoundaryMode::Planes,
+            boundary_weight: 10.0,
+            seams: SeamMode::Slide,
+            curvature_strength: 1.0,
+            crease_threshold: None,
+        }
+    }
+}
+
+impl SimplifyOptions {
+    /// Default options aiming at `triangles` triangles, with no error limit.
+    ///
+    /// ```
+    /// use bevy_walkthrough::lod::qem::SimplifyOptions;
+    /// assert_eq!(SimplifyOptions::to_triangles(500).target_triangles, 500);
+    /// ```
+    pub fn to_triangles(triangles: usize) -> Self {
+        Self {
+            target_triangles: triangles,
+            ..Self::default()
+        }
+    }
+
+    /// Default options aiming at an error of `relative` times the bounding-box diagonal.
+    ///
+    /// ```
+    /// use bevy_walkthrough::lod::qem::SimplifyOptions;
+    /// let o = SimplifyOptions::to_error(0.01);
+    /// assert_eq!((o.target_triangles, o.max_error), (0, 0.01));
+    /// ```
+    pub fn to_error(relative: f32) -> Self {
+        Self {
+            max_error: relative,
+            ..Self::default()
+        }
+    }
+}
+
+/// Why [`simplify`] stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopReason {
+    /// The target triangle count was reached (or, on a closed mesh, where every collapse
+    /// removes two triangles, an odd target was missed by one).
+    ReachedTarget,
+    /// The next collapse would have exceeded the error limit.
+    ErrorLimit,
+    /// No valid collapse was left (topology, locks or flips).
+    NoCollapse,
+}
+
+/// Result of [`simplify`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Simplified {
+    /// The simplified mesh, with the input's attributes carried (and interpolated).
+    pub mesh: MeshData,
+    /// For each output vertex, the input vertex it descends from.
+    pub source_vertex: Vec<u32>,
+    /// Triangles left (`mesh.triangle_count()`).
+    pub triangles: usize,
+    /// Why it stopped.
+    pub stop: StopReason,
+    /// Largest collapse error, in model units (quadric estimate: root mean squared distance
+    /// to the merged planes, not a measured Hausdorff distance; see `lod::metrics`).
+    pub error: f32,
+    /// `error` divided by the bounding-box diagonal.
+    pub relative_error: f32,
+    /// Number of edge collapses performed.
+    pub collapses: usize,
+}
+
+/// Why a mesh cannot be simplified.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum QemError {
+    /// The index count is not a multiple of three.
+    #[error("index count {0} is not a multiple of 3")]
+    IndexCount(usize),
+    /// An index points past the vertex array.
+    #[error("index {index} at position {at} is out of range for {vertices} vertices")]
+    IndexOutOfRange {
+        /// Position in the index buffer.
+        at: usize,
+        /// The bad index.
+        index: u32,
+        /// Number of vertices.
+        vertices: usize,
+    },
+    /// An attribute (or the per-triangle materials) has the wrong length.
+    #[error("{attribute} has {len} entries but {expected} were expected")]
+    AttributeLength {
+        /// Which attribute.
+        attribute: &'static str,
+        /// Its length.
+        len: usize,
+        /// The expected length.
+        expected: usize,
+    },
+    /// A position is NaN or infinite.
+    #[error("vertex {0} has a non-finite position")]
+    NonFinitePosition(usize),
+    /// Too many vertices for 32-bit indices.
+    #[error("{0} vertices is more than the simplifier supports")]
+    TooManyVertices(usize),
+}
+
+/// Simplifies `mesh` as `options` ask (see the module docs for the pipeline).
+///
+/// ```
+/// use bevy_walkthrough::lod::qem::{simplify, MeshData, SimplifyOptions};
+/// use glam::Vec3;
+/// // A tetrahedron has no valid collapse: it stays at 4 faces whatever the target.
+/// let mesh = MeshData {
+///     positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z],
+///     indices: vec![0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3],
+///     ..Default::default()
+/// };
+/// let out = simplify(&mesh, &SimplifyOptions::to_triangles(0)).unwrap();
+/// assert_eq!(out.triangles, 4);
+/// ```
+pub fn simplify(mesh: &MeshData, options: &SimplifyOptions) -> Result<Simplified, QemError> {
+    mesh.validate()?;
+    let welded = topology::weld_positions(&mesh.positions);
+    let wedges = attributes::build_wedges(mesh, &welded);
+    let frame = setup::Frame::of(&mesh.positions);
+    let mut work = setup::work_mesh(mesh, &welded, &wedges, &frame);
+    let tri_wedges = if work.plain { &work.tris } else { &work.wedges };
+    let class = topology::classify(&work.tris, tri_wedges, work.verts.len());
+    setup::apply_policies(&mut work, &class, options);
+    setup::fill_quadrics(&mut work, &class, options);
+    let mut attrs = attributes::WedgeAttributes::new(mesh, &wedges);
+    let goal = collapse::Goal {
+        target_triangles: options.target_triangles,
+        max_error: frame.relative_to_unit(options.max_error),
+        placement: options.placement,
+    };
+    let n = work.verts.len();
+    let mut m = collapse::WorkMesh {
+        corners: corners::Corners::new(std::mem::take(&mut work.tris), n),
+        verts: work.verts.iter().map(|v| v.to_vert()).collect(),
+        wedges: std::mem::take(&mut work.wedges),
+        plain: work.plain,
+    };
+    let outcome = collapse::Collapser::new(&mut m, &mut attrs, goal).run(&class.twins);
+    drop(class);
+    // Positions per welded point; points that never moved keep their input position.
+    let mut positions = vec![glam::DVec3::ZERO; welded.first_vertex.len()];
+    for (v, &point) in m.verts.iter().zip(&work.points) {
+        positions[point as usize] = if v.moved {
+            frame.to_model(v.pos.as_dvec3())
+        } else {
+            mesh.positions[welded.first_vertex[point as usize] as usize].as_dvec3()
+        };
+    }
+    let (materials, points) = (&work.materials, &work.points);
+    let live = m
+        .corners
+        .tris
+        .iter()
+        .enumerate()
+        .filter(|(_, t)| t[0] != corners::DEAD)
+        .map(|(i, t)| {
+            if m.plain {
+                (t.map(|p| points[p as usize]), 0)
+            } else {
+                (m.wedges[i], materials[i])
+            }
+        });
+    let with_materials = !mesh.triangle_materials.is_empty();
+    let (out, source_vertex) =
+        attributes::compact_output(live, &wedges, &attrs, &positions, with_materials);
+    let error = frame.unit_to_model(outcome.error);
+    Ok(Simplified {
+        triangles: out.triangle_count(),
+        mesh: out,
+        source_vertex,
+        stop: outcome.stop,
+        error: error as f32,
+        relative_error: (error / frame.diagonal.max(f64::MIN_POSITIVE)) as f32,
+        collapses: outcome.collapses,
+    })
+}
+
+#[cfg(test)]
+mod tests;
