@@ -85,6 +85,7 @@ pub fn mesh_data(mesh: &Mesh) -> Result<MeshData, MeshConvertError> {
 /// Builds a Bevy triangle-list mesh from [`MeshData`] (32-bit indices).
 ///
 /// ```
+/// use bevy::asset::RenderAssetUsages;
 /// use bevy::prelude::*;
 /// use bevy_walkthrough::lod::convert::{bevy_mesh, mesh_data};
 /// let cube = Cuboid::default().mesh().build();
