@@ -9,6 +9,7 @@
 //! | [`ScenePlugin`](scene::ScenePlugin) | III.B | `.3ds` loader (meshes, materials, textures, keyframer), placement of any scene |
 //! | [`RigPlugin`](rig::RigPlugin) | III.D–E | `.bvh` loader, motion library, prototype and glTF characters, retargeted playback, mouse pose editing (eq. 10), plausibility check |
 //! | [`PanelPlugin`](panel::PanelPlugin) | — | the egui panel: one window, one section per concern (not in `WalkthroughPlugins`: it needs a window) |
+//! | [`LodPlugin`](lod::LodPlugin) | III.F | improved QEM simplifier; `AutoLod` builds LOD chains off-frame and switches them by distance |
 //!
 //! Add them all with [`WalkthroughPlugins`], or one at a time.
 //!
@@ -22,6 +23,7 @@
 //! Every concern is a folder: a pure algorithm kernel (plain Rust and glam, no Bevy types,
 //! testable on its own) and a thin Bevy adapter.
 
+pub mod lod;
 pub mod panel;
 pub mod rig;
 pub mod scene;
@@ -37,12 +39,14 @@ impl PluginGroup for WalkthroughPlugins {
         PluginGroupBuilder::start::<Self>()
             .add(scene::ScenePlugin)
             .add(rig::RigPlugin::default())
+            .add(lod::LodPlugin)
     }
 }
 
 /// The most used types.
 pub mod prelude {
     pub use crate::WalkthroughPlugins;
+    pub use crate::lod::{AutoLod, LodGroup, LodPlugin, LodStats, LodView};
     pub use crate::panel::{PanelAppExt, PanelPlugin};
     pub use crate::rig::{
         BlendMotions, BvhAssetLabel, BvhLoaderSettings, BvhMotion, GltfRig, MotionLibrary,

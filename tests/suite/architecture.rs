@@ -18,6 +18,9 @@ const PURE: &[&str] = &[
     "src/rig/retarget.rs",
     "src/rig/skeleton.rs",
     "src/rig/tube.rs",
+    "src/lod/qem",
+    "src/lod/chain.rs",
+    "src/lod/metrics.rs",
 ];
 
 fn rust_files(path: &Path) -> Vec<PathBuf> {

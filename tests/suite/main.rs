@@ -6,5 +6,6 @@
 mod app;
 mod architecture;
 mod corpus;
+mod lod;
 mod rig;
 mod scene;
