@@ -9,6 +9,7 @@
 //! | [`ScenePlugin`](scene::ScenePlugin) | III.B | `.3ds` loader (meshes, materials, textures, keyframer), placement of any scene |
 //! | [`RigPlugin`](rig::RigPlugin) | III.D–E | `.bvh` loader, motion library, prototype and glTF characters, retargeted playback, mouse pose editing (eq. 10), plausibility check |
 //! | [`PanelPlugin`](panel::PanelPlugin) | — | the egui panel: one window, one section per concern (not in `WalkthroughPlugins`: it needs a window) |
+//! | [`RoamPlugin`](roam::RoamPlugin) | III.G | hierarchical A* on a nav grid from the scene, `Roam` agents, gizmos, click-to-roam |
 //!
 //! Add them all with [`WalkthroughPlugins`], or one at a time.
 //!
@@ -24,6 +25,7 @@
 
 pub mod panel;
 pub mod rig;
+pub mod roam;
 pub mod scene;
 
 use bevy::app::{PluginGroup, PluginGroupBuilder};
@@ -37,6 +39,7 @@ impl PluginGroup for WalkthroughPlugins {
         PluginGroupBuilder::start::<Self>()
             .add(scene::ScenePlugin)
             .add(rig::RigPlugin::default())
+            .add(roam::RoamPlugin)
     }
 }
 
@@ -48,6 +51,10 @@ pub mod prelude {
         BlendMotions, BvhAssetLabel, BvhLoaderSettings, BvhMotion, GltfRig, MotionLibrary,
         PlayMotion, PoseCommand, PoseEdited, PoseEditor, PoseReport, PrototypeCharacter, Rig,
         RigPlugin,
+    };
+    pub use crate::roam::{
+        Arrived, ClickToRoam, PathFound, PathNotFound, Roam, RoamDebugSettings, RoamGround,
+        RoamMap, RoamObstacle, RoamPath, RoamPlugin, RoamSettings, RoamStats,
     };
     pub use crate::scene::{
         Anchor, Fit, Placed, Placement, ScenePlaced, ScenePlugin, ThreeDs, ThreeDsAssetLabel,

@@ -18,6 +18,15 @@ const PURE: &[&str] = &[
     "src/rig/retarget.rs",
     "src/rig/skeleton.rs",
     "src/rig/tube.rs",
+    "src/roam/astar.rs",
+    "src/roam/follow.rs",
+    "src/roam/grid.rs",
+    "src/roam/hierarchy.rs",
+    "src/roam/movingai.rs",
+    "src/roam/navgrid.rs",
+    "src/roam/route.rs",
+    "src/roam/smoothing.rs",
+    "src/roam/table.rs",
 ];
 
 fn rust_files(path: &Path) -> Vec<PathBuf> {

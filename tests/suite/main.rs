@@ -7,4 +7,5 @@ mod app;
 mod architecture;
 mod corpus;
 mod rig;
+mod roam;
 mod scene;

@@ -1,0 +1,62 @@
+//! Click-to-roam: a primary click on [`RoamGround`] sends every [`ClickToRoam`] entity
+//! there (needs Bevy's picking with a backend such as `MeshPickingPlugin`; the system is
+//! added by [`RoamPlugin`](super::RoamPlugin) when picking is present).
+
+use bevy::picking::events::{Click, Pointer};
+use bevy::picking::pointer::PointerButton;
+use bevy::prelude::*;
+
+use super::agent::Roam;
+use super::map::RoamGround;
+
+/// Clicking the ground sets this entity's [`Roam::target`] to the clicked point.
+///
+/// ```no_run
+/// use bevy::prelude::*;
+/// use bevy_walkthrough::prelude::*;
+///
+/// fn spawn(mut commands: Commands) {
+///     commands.spawn((Transform::default(), Roam::idle(), ClickToRoam));
+/// }
+/// App::new()
+///     .add_plugins((DefaultPlugins, MeshPickingPlugin, RoamPlugin))
+///     .add_systems(Startup, spawn)
+///     .run();
+/// ```
+#[derive(Component, Debug, Default, Clone, Copy, PartialEq, Eq, Reflect)]
+#[reflect(Component, Default)]
+pub struct ClickToRoam;
+
+/// The world point of a primary click on `RoamGround` (the clicked mesh or any ancestor
+/// marked), if the click is one.
+pub fn ground_click(
+    click: &Pointer<Click>,
+    grounds: &Query<(), With<RoamGround>>,
+    parents: &Query<&ChildOf>,
+) -> Option<Vec3> {
+    if click.event.button != PointerButton::Primary {
+        return None;
+    }
+    let point = click.event.hit.position?;
+    let mut up = std::iter::once(click.entity).chain(parents.iter_ancestors(click.entity));
+    up.any(|e| grounds.contains(e)).then_some(point)
+}
+
+/// Sends every [`ClickToRoam`] entity to the latest ground click.
+pub fn roam_to_clicks(
+    mut clicks: MessageReader<Pointer<Click>>,
+    grounds: Query<(), With<RoamGround>>,
+    parents: Query<&ChildOf>,
+    mut agents: Query<&mut Roam, With<ClickToRoam>>,
+) {
+    let Some(point) = clicks
+        .read()
+        .filter_map(|c| ground_click(c, &grounds, &parents))
+        .last()
+    else {
+        return;
+    };
+    for mut roam in &mut agents {
+        roam.target = Some(point);
+    }
+}
