@@ -10,6 +10,7 @@
 //! | [`RigPlugin`](rig::RigPlugin) | III.D–E | `.bvh` loader, motion library, prototype and glTF characters, retargeted playback, mouse pose editing (eq. 10), plausibility check |
 //! | [`PanelPlugin`](panel::PanelPlugin) | — | the egui panel: one window, one section per concern (not in `WalkthroughPlugins`: it needs a window) |
 //! | [`LodPlugin`](lod::LodPlugin) | III.F | improved QEM simplifier; `AutoLod` builds LOD chains off-frame and switches them by distance |
+//! | [`RoamPlugin`](roam::RoamPlugin) | III.G | hierarchical A* on a nav grid from the scene, `Roam` agents, gizmos, click-to-roam |
 //!
 //! Add them all with [`WalkthroughPlugins`], or one at a time.
 //!
@@ -26,6 +27,7 @@
 pub mod lod;
 pub mod panel;
 pub mod rig;
+pub mod roam;
 pub mod scene;
 
 use bevy::app::{PluginGroup, PluginGroupBuilder};
@@ -40,6 +42,7 @@ impl PluginGroup for WalkthroughPlugins {
             .add(scene::ScenePlugin)
             .add(rig::RigPlugin::default())
             .add(lod::LodPlugin)
+            .add(roam::RoamPlugin)
     }
 }
 
@@ -52,6 +55,10 @@ pub mod prelude {
         BlendMotions, BvhAssetLabel, BvhLoaderSettings, BvhMotion, GltfRig, MotionLibrary,
         PlayMotion, PoseCommand, PoseEdited, PoseEditor, PoseReport, PrototypeCharacter, Rig,
         RigPlugin,
+    };
+    pub use crate::roam::{
+        Arrived, ClickToRoam, PathFound, PathNotFound, Roam, RoamDebugSettings, RoamGround,
+        RoamMap, RoamObstacle, RoamPath, RoamPlugin, RoamSettings, RoamStats,
     };
     pub use crate::scene::{
         Anchor, Fit, Placed, Placement, ScenePlaced, ScenePlugin, ThreeDs, ThreeDsAssetLabel,

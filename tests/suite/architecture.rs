@@ -21,6 +21,15 @@ const PURE: &[&str] = &[
     "src/lod/qem",
     "src/lod/chain.rs",
     "src/lod/metrics.rs",
+    "src/roam/astar.rs",
+    "src/roam/follow.rs",
+    "src/roam/grid.rs",
+    "src/roam/hierarchy.rs",
+    "src/roam/movingai.rs",
+    "src/roam/navgrid.rs",
+    "src/roam/route.rs",
+    "src/roam/smoothing.rs",
+    "src/roam/table.rs",
 ];
 
 fn rust_files(path: &Path) -> Vec<PathBuf> {

@@ -8,4 +8,5 @@ mod architecture;
 mod corpus;
 mod lod;
 mod rig;
+mod roam;
 mod scene;
