@@ -7,6 +7,7 @@
 //! | Plugin | Paper | What it adds |
 //! |---|---|---|
 //! | [`ScenePlugin`](scene::ScenePlugin) | III.B | `.3ds` loader (meshes, materials, textures, keyframer), placement of any scene |
+//! | [`TexturingPlugin`](texturing::TexturingPlugin) | III.C | B-spline lathe meshes, planar / box / projective UVs, the procedural landscape of Fig. 5 (trees, flowers, grass, terrain, a pond reflecting the sky) |
 //!
 //! Add them all with [`WalkthroughPlugins`], or one at a time.
 //!
@@ -21,6 +22,7 @@
 //! testable on its own) and a thin Bevy adapter.
 
 pub mod scene;
+pub mod texturing;
 
 use bevy::app::{PluginGroup, PluginGroupBuilder};
 
@@ -30,7 +32,9 @@ pub struct WalkthroughPlugins;
 
 impl PluginGroup for WalkthroughPlugins {
     fn build(self) -> PluginGroupBuilder {
-        PluginGroupBuilder::start::<Self>().add(scene::ScenePlugin)
+        PluginGroupBuilder::start::<Self>()
+            .add(scene::ScenePlugin)
+            .add(texturing::TexturingPlugin)
     }
 }
 
@@ -40,5 +44,9 @@ pub mod prelude {
     pub use crate::scene::{
         Anchor, Fit, Placed, Placement, ScenePlaced, ScenePlugin, ThreeDs, ThreeDsAssetLabel,
         ThreeDsCamera, ThreeDsLoaderSettings,
+    };
+    pub use crate::texturing::{
+        Landscape, LandscapeGround, LandscapePart, LandscapeSpawned, LatheMeshBuilder,
+        ProceduralSky, Ripples, TexturingPlugin,
     };
 }

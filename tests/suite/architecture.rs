@@ -5,7 +5,18 @@ use std::path::{Path, PathBuf};
 
 /// Files and folders that must not depend on Bevy (std, glam and thiserror only; `image` is
 /// allowed where a kernel makes pictures).
-const PURE: &[&str] = &["src/scene/three_ds", "src/scene/texture_lookup.rs"];
+const PURE: &[&str] = &[
+    "src/scene/three_ds",
+    "src/scene/texture_lookup.rs",
+    "src/texturing/bspline.rs",
+    "src/texturing/content.rs",
+    "src/texturing/lathe.rs",
+    "src/texturing/mesh_data.rs",
+    "src/texturing/projection.rs",
+    "src/texturing/projective_uv.rs",
+    "src/texturing/terrain.rs",
+    "src/texturing/textures.rs",
+];
 
 fn rust_files(path: &Path) -> Vec<PathBuf> {
     if path.is_file() {

@@ -7,3 +7,4 @@ mod app;
 mod architecture;
 mod corpus;
 mod scene;
+mod texturing;

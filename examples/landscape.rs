@@ -1,0 +1,162 @@
+//! The procedural landscape of the paper's Fig. 5 (III.C): terrain, a pond whose water
+//! reflects the sky and shows its bed, trees, flowers, grass, a vase and pillars, all lathes
+//! and heightfields with generated textures, spawned by one `Landscape` entity.
+//!
+//! ```text
+//! cargo run --release --example landscape                                  # window, orbiting camera
+//! cargo run --example landscape -- --screenshot docs/landscape.png [--frames N] [--seed S]
+//! ```
+//!
+//! With `--screenshot FILE.png` the window is 960 × 540; after `N` frames (default 40, enough
+//! for textures and the environment map to be ready) the primary window is captured, saved
+//! and the app exits (status 1 if the file could not be written). On a machine without a GPU
+//! it runs on Mesa's lavapipe under a virtual X server:
+//! `xvfb-run -a -s "-screen 0 1280x720x24" cargo run --example landscape -- --screenshot x.png`.
+
+use std::path::PathBuf;
+
+use bevy::pbr::{DistanceFog, FogFalloff};
+use bevy::prelude::*;
+use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
+use bevy::window::WindowResolution;
+use bevy_walkthrough::prelude::*;
+use bevy_walkthrough::texturing::textures::sun_direction;
+
+/// Where the camera looks: across the pond towards the far hills.
+const TARGET: Vec3 = Vec3::new(3.0, -0.2, -2.5);
+
+#[derive(Resource, Debug, Clone)]
+struct Options {
+    screenshot: Option<PathBuf>,
+    frames: u32,
+    seed: u64,
+}
+
+fn options() -> Result<Options, String> {
+    let mut out = Options {
+        screenshot: None,
+        frames: 40,
+        seed: 1,
+    };
+    let mut args = std::env::args().skip(1);
+    while let Some(arg) = args.next() {
+        let mut value = |name: &str| args.next().ok_or(format!("{name} needs a value"));
+        match arg.as_str() {
+            "--screenshot" => out.screenshot = Some(PathBuf::from(value("--screenshot")?)),
+            "--frames" => {
+                out.frames = value("--frames")?
+                    .parse()
+                    .map_err(|e| format!("--frames: {e}"))?
+            }
+            "--seed" => {
+                out.seed = value("--seed")?
+                    .parse()
+                    .map_err(|e| format!("--seed: {e}"))?
+            }
+            other => return Err(format!("unknown argument {other}")),
+        }
+    }
+    Ok(out)
+}
+
+fn main() {
+    let options = match options() {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("{e}\nusage: landscape [--screenshot FILE.png [--frames N]] [--seed S]");
+            std::process::exit(2);
+        }
+    };
+    let shooting = options.screenshot.is_some();
+    let window = Window {
+        title: "bevy_walkthrough: procedural landscape (paper Fig. 5)".into(),
+        resolution: if shooting {
+            WindowResolution::new(960, 540).with_scale_factor_override(1.0)
+        } else {
+            WindowResolution::new(1280, 720)
+        },
+        ..default()
+    };
+    let mut app = App::new();
+    app.add_plugins((
+        DefaultPlugins.set(WindowPlugin {
+            primary_window: Some(window),
+            ..default()
+        }),
+        WalkthroughPlugins,
+    ))
+    .insert_resource(options)
+    .add_systems(Startup, setup);
+    if shooting {
+        app.add_systems(Update, take_screenshot);
+    } else {
+        app.add_systems(Update, orbit);
+    }
+    app.run();
+}
+
+fn setup(mut commands: Commands, options: Res<Options>) {
+    commands.spawn(Landscape {
+        seed: options.seed,
+        sun: true,
+    });
+    commands.spawn((
+        Camera3d::default(),
+        ProceduralSky::default(),
+        DistanceFog {
+            color: Color::srgb(0.74, 0.80, 0.86),
+            directional_light_color: Color::srgba(1.0, 0.95, 0.85, 0.3),
+            directional_light_exponent: 30.0,
+            falloff: FogFalloff::from_visibility_colors(
+                140.0,
+                Color::srgb(0.55, 0.62, 0.7),
+                Color::srgb(0.8, 0.85, 0.9),
+            ),
+        },
+        camera_at(0.0),
+    ));
+    info!("sun from {}", sun_direction());
+}
+
+/// The camera on a circle around the pond, `angle` radians from the default view.
+fn camera_at(angle: f32) -> Transform {
+    let offset = Quat::from_rotation_y(angle) * Vec3::new(-13.0, 2.6, 10.5);
+    Transform::from_translation(TARGET + offset).looking_at(TARGET, Vec3::Y)
+}
+
+fn orbit(time: Res<Time>, mut cameras: Query<&mut Transform, With<Camera3d>>) {
+    for mut t in &mut cameras {
+        *t = camera_at(0.4 * (time.elapsed_secs() * 0.1).sin());
+    }
+}
+
+/// Captures the window after the requested number of frames, then exits.
+fn take_screenshot(mut commands: Commands, options: Res<Options>, mut frame: Local<u32>) {
+    *frame += 1;
+    if *frame != options.frames {
+        return;
+    }
+    let Some(path) = options.screenshot.clone() else {
+        return;
+    };
+    commands.spawn(Screenshot::primary_window()).observe(
+        move |shot: On<ScreenshotCaptured>, mut exit: MessageWriter<AppExit>| {
+            let saved = shot
+                .image
+                .clone()
+                .try_into_dynamic()
+                .map_err(|e| e.to_string())
+                .and_then(|img| img.to_rgb8().save(&path).map_err(|e| e.to_string()));
+            match saved {
+                Ok(()) => {
+                    println!("saved {}", path.display());
+                    exit.write(AppExit::Success);
+                }
+                Err(e) => {
+                    eprintln!("cannot save {}: {e}", path.display());
+                    exit.write(AppExit::error());
+                }
+            }
+        },
+    );
+}
