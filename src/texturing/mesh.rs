@@ -120,16 +120,17 @@ fn to_arrays<T: Copy + Into<[f32; N]>, const N: usize>(v: &[T]) -> Vec<[f32; N]>
 /// ```
 /// use bevy::prelude::*;
 /// use bevy_walkthrough::texturing::LatheMeshBuilder;
+/// // A 14 cm goblet, drawn bottom-up in centimetres (x: distance from the axis).
 /// let goblet = LatheMeshBuilder::new(&[
-///     Vec2::new(0.0, 0.0), Vec2::new(0.3, 0.02), Vec2::new(0.05, 0.2),
-///     Vec2::new(0.05, 0.5), Vec2::new(0.35, 0.9),
+///     Vec2::new(0.0, 0.0), Vec2::new(4.0, 0.2), Vec2::new(4.2, 0.6), Vec2::new(1.0, 1.5),
+///     Vec2::new(0.6, 6.0), Vec2::new(1.0, 8.0), Vec2::new(4.5, 10.0), Vec2::new(5.0, 14.0),
 /// ])
 /// .unwrap()
-/// .segments(48)
-/// .max_deviation(0.001);
-/// let mesh: Mesh = goblet.build();
+/// .segments(32)
+/// .max_deviation(0.014);
+/// let mesh: Mesh = goblet.try_mesh().unwrap();
 /// assert!(mesh.count_vertices() > 0);
-/// assert!(goblet.try_lathe().unwrap().profile_error <= 0.001);
+/// assert!(goblet.try_lathe().unwrap().profile_error <= 0.014);
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct LatheMeshBuilder {
