@@ -11,6 +11,7 @@
 //! | [`PanelPlugin`](panel::PanelPlugin) | — | the egui panel: one window, one section per concern (not in `WalkthroughPlugins`: it needs a window) |
 //! | [`LodPlugin`](lod::LodPlugin) | III.F | improved QEM simplifier; `AutoLod` builds LOD chains off-frame and switches them by distance |
 //! | [`RoamPlugin`](roam::RoamPlugin) | III.G | hierarchical A* on a nav grid from the scene, `Roam` agents, gizmos, click-to-roam |
+//! | [`TexturingPlugin`](texturing::TexturingPlugin) | III.C | B-spline lathe meshes, planar / box / projective UVs, the procedural landscape of Fig. 5 (trees, flowers, grass, terrain, a pond reflecting the sky) |
 //!
 //! Add them all with [`WalkthroughPlugins`], or one at a time.
 //!
@@ -29,6 +30,7 @@ pub mod panel;
 pub mod rig;
 pub mod roam;
 pub mod scene;
+pub mod texturing;
 
 use bevy::app::{PluginGroup, PluginGroupBuilder};
 
@@ -43,6 +45,7 @@ impl PluginGroup for WalkthroughPlugins {
             .add(rig::RigPlugin::default())
             .add(lod::LodPlugin)
             .add(roam::RoamPlugin)
+            .add(texturing::TexturingPlugin)
     }
 }
 
@@ -63,5 +66,9 @@ pub mod prelude {
     pub use crate::scene::{
         Anchor, Fit, Placed, Placement, ScenePlaced, ScenePlugin, ThreeDs, ThreeDsAssetLabel,
         ThreeDsCamera, ThreeDsLoaderSettings,
+    };
+    pub use crate::texturing::{
+        Landscape, LandscapeGround, LandscapePart, LandscapeSpawned, LatheMeshBuilder,
+        ProceduralSky, Ripples, TexturingPlugin,
     };
 }

@@ -30,6 +30,14 @@ const PURE: &[&str] = &[
     "src/roam/route.rs",
     "src/roam/smoothing.rs",
     "src/roam/table.rs",
+    "src/texturing/bspline.rs",
+    "src/texturing/content.rs",
+    "src/texturing/lathe.rs",
+    "src/texturing/mesh_data.rs",
+    "src/texturing/projection.rs",
+    "src/texturing/projective_uv.rs",
+    "src/texturing/terrain.rs",
+    "src/texturing/textures.rs",
 ];
 
 fn rust_files(path: &Path) -> Vec<PathBuf> {

@@ -10,3 +10,4 @@ mod lod;
 mod rig;
 mod roam;
 mod scene;
+mod texturing;
