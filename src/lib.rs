@@ -9,6 +9,7 @@
 //! | [`ScenePlugin`](scene::ScenePlugin) | III.B | `.3ds` loader (meshes, materials, textures, keyframer), placement of any scene |
 //! | [`RigPlugin`](rig::RigPlugin) | III.D–E | `.bvh` loader, motion library, prototype and glTF characters, retargeted playback, mouse pose editing (eq. 10), plausibility check |
 //! | [`PanelPlugin`](panel::PanelPlugin) | — | the egui panel: one window, one section per concern (not in `WalkthroughPlugins`: it needs a window) |
+//! | [`WalkPlugin`](walk::WalkPlugin) | III.G, IV | the walkthrough camera: first-person on the nav grid at eye height, orbit view |
 //! | [`LodPlugin`](lod::LodPlugin) | III.F | improved QEM simplifier; `AutoLod` builds LOD chains off-frame and switches them by distance |
 //! | [`RoamPlugin`](roam::RoamPlugin) | III.G | hierarchical A* on a nav grid from the scene, `Roam` agents, gizmos, click-to-roam |
 //! | [`TexturingPlugin`](texturing::TexturingPlugin) | III.C | B-spline lathe meshes, planar / box / projective UVs, the procedural landscape of Fig. 5 (trees, flowers, grass, terrain, a pond reflecting the sky) |
@@ -31,6 +32,7 @@ pub mod rig;
 pub mod roam;
 pub mod scene;
 pub mod texturing;
+pub mod walk;
 
 use bevy::app::{PluginGroup, PluginGroupBuilder};
 
@@ -46,6 +48,7 @@ impl PluginGroup for WalkthroughPlugins {
             .add(lod::LodPlugin)
             .add(roam::RoamPlugin)
             .add(texturing::TexturingPlugin)
+            .add(walk::WalkPlugin)
     }
 }
 
@@ -71,4 +74,5 @@ pub mod prelude {
         Landscape, LandscapeGround, LandscapePart, LandscapeSpawned, LatheMeshBuilder,
         ProceduralSky, Ripples, TexturingPlugin,
     };
+    pub use crate::walk::{View, WalkCamera, WalkPlugin, WalkSettings};
 }

@@ -14,11 +14,25 @@
 //!
 //! | section | module | shows |
 //! |---|---|---|
+//! | Scene | [`scene`] | outline of the named scene roots and their meshes |
 //! | Motion | [`motion`] | library clips, play, blend |
 //! | Pose | [`pose`] | selected joint, Euler fields, undo/redo, save key, write BVH, plausibility |
+//! | Level of detail | [`lod`] | meshes with levels, progress, triangles drawn vs full detail |
+//! | Roaming | [`roam`] | planner time, nodes expanded, cells vs waypoints, region overlay |
+//! | Frame time | [`frame`] | mean and worst frame of the last second |
+//!
+//! [`help`] draws the keys of the walkthrough in a corner (F1 hides it and the window).
 
+pub mod frame;
+pub mod help;
+pub mod lod;
 pub mod motion;
 pub mod pose;
+pub mod roam;
+pub mod scene;
+
+pub use frame::FrameTimes;
+pub use help::{HelpSettings, help_lines};
 
 use bevy::ecs::system::SystemId;
 use bevy::prelude::*;
@@ -113,19 +127,35 @@ impl Plugin for PanelPlugin {
             .init_resource::<PanelSettings>()
             .add_systems(EguiPrimaryContextPass, show_panel);
         // Each concern's module registers its own sections and their state.
+        scene::add_section(app);
         motion::add_section(app);
         pose::add_section(app);
+        lod::add_section(app);
+        roam::add_section(app);
+        frame::add_section(app);
+        help::add_section(app);
     }
 }
 
 /// True unless egui wants the pointer (over the panel, or dragging one of its widgets).
 pub fn pointer_free(egui: Option<Res<EguiWantsInput>>) -> bool {
-    egui.is_none_or(|e| !e.wants_any_pointer_input())
+    !panel_owns_pointer(egui.as_deref())
+}
+
+/// The one rule for who owns a pointer gesture: the panel does while egui wants the pointer
+/// (over a window, or dragging one of its widgets); otherwise the scene (camera, picking).
+pub fn panel_owns_pointer(egui: Option<&EguiWantsInput>) -> bool {
+    egui.is_some_and(|e| e.wants_any_pointer_input())
+}
+
+/// The rule for keys: a focused egui text field owns them.
+pub fn panel_owns_keyboard(egui: Option<&EguiWantsInput>) -> bool {
+    egui.is_some_and(|e| e.wants_any_keyboard_input())
 }
 
 /// True unless egui wants the keyboard (a text field has focus).
 pub fn keyboard_free(egui: Option<Res<EguiWantsInput>>) -> bool {
-    egui.is_none_or(|e| !e.wants_any_keyboard_input())
+    !panel_owns_keyboard(egui.as_deref())
 }
 
 /// Draws the window and runs every section inside it.

@@ -21,6 +21,7 @@ const PURE: &[&str] = &[
     "src/lod/qem",
     "src/lod/chain.rs",
     "src/lod/metrics.rs",
+    "src/walk/steer.rs",
     "src/roam/astar.rs",
     "src/roam/follow.rs",
     "src/roam/grid.rs",

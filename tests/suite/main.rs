@@ -11,3 +11,4 @@ mod rig;
 mod roam;
 mod scene;
 mod texturing;
+mod walk;

@@ -1,0 +1,378 @@
+//! The walkthrough (paper III.A and IV): the procedural meadow of Fig. 5 with a textured
+//! `.3ds` model, a rigged glTF fox roaming it and the prototype character playing motion
+//! capture, every mesh with generated LODs, and you walking through it.
+//!
+//! ```text
+//! cargo run --release --example walkthrough
+//! cargo run --release --example walkthrough -- --screenshot shot.png [--frames N] [--seed S]
+//! ```
+//!
+//! Keys are listed on screen (F1 hides them): WASD walk, right-drag looks, Tab swaps the
+//! first-person and orbit views, a left click on the ground roams there along the planned
+//! path (drawn), a left drag on a limb of the prototype reposes it.
+//!
+//! `--screenshot` waits until the scene is loaded, its LODs are built and `--frames` more
+//! frames (default 60) have rendered, saves the window as PNG, checks that the picture is not
+//! uniform (exit code 1 if it is) and exits. Under CI it runs in Xvfb with Mesa's lavapipe.
+
+use std::f32::consts::PI;
+use std::path::PathBuf;
+
+use bevy::mesh::skinning::SkinnedMesh;
+use bevy::pbr::{DistanceFog, FogFalloff};
+use bevy::prelude::*;
+use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
+use bevy::window::WindowResolution;
+use bevy_walkthrough::lod::LodMember;
+use bevy_walkthrough::prelude::*;
+use bevy_walkthrough::rig::{BoneProxy, CharacterMotions};
+
+/// The motion-capture clip the prototype plays (CMU 01_01, see assets/README.md).
+const MOCAP: &str = "mocap/cmu_01_01_jumps.bvh";
+/// The `.3ds` rock (assimp's fels.3ds) and the glTF fox.
+const ROCK: &str = "models/fels.3ds";
+const FOX: &str = "models/Fox.glb";
+/// Where the fox walks, in turn (landscape space, metres).
+const FOX_ROUTE: [Vec2; 4] = [
+    Vec2::new(-8.0, 6.0),
+    Vec2::new(6.0, 9.0),
+    Vec2::new(10.0, -4.0),
+    Vec2::new(-6.0, -9.0),
+];
+
+#[derive(Resource, Debug, Clone)]
+struct Options {
+    screenshot: Option<PathBuf>,
+    frames: u32,
+    seed: u64,
+}
+
+fn options() -> Result<Options, String> {
+    let mut out = Options {
+        screenshot: None,
+        frames: 60,
+        seed: 1,
+    };
+    let mut args = std::env::args().skip(1);
+    while let Some(arg) = args.next() {
+        let mut value = |name: &str| args.next().ok_or(format!("{name} needs a value"));
+        match arg.as_str() {
+            "--screenshot" => out.screenshot = Some(PathBuf::from(value("--screenshot")?)),
+            "--frames" => {
+                out.frames = value("--frames")?
+                    .parse()
+                    .map_err(|e| format!("--frames: {e}"))?
+            }
+            "--seed" => {
+                out.seed = value("--seed")?
+                    .parse()
+                    .map_err(|e| format!("--seed: {e}"))?
+            }
+            other => return Err(format!("unknown argument {other}")),
+        }
+    }
+    Ok(out)
+}
+
+fn main() {
+    let options = match options() {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("{e}\nusage: walkthrough [--screenshot FILE.png [--frames N]] [--seed S]");
+            std::process::exit(2);
+        }
+    };
+    let window = Window {
+        title: "bevy_walkthrough".into(),
+        resolution: if options.screenshot.is_some() {
+            WindowResolution::new(960, 540).with_scale_factor_override(1.0)
+        } else {
+            WindowResolution::new(1280, 720)
+        },
+        ..default()
+    };
+    let shooting = options.screenshot.is_some();
+    let mut app = App::new();
+    app.add_plugins((
+        DefaultPlugins.set(WindowPlugin {
+            primary_window: Some(window),
+            ..default()
+        }),
+        WalkthroughPlugins,
+        PanelPlugin,
+    ))
+    .insert_resource(options)
+    .insert_resource(RoamDebugSettings {
+        enabled: true,
+        regions: false,
+        ..default()
+    })
+    .add_systems(Startup, (setup, load_motions))
+    .add_systems(Update, (lod_for_characters, play_motions))
+    .add_observer(furnish_landscape)
+    .add_observer(fox_walks_on);
+    if shooting {
+        app.add_systems(Update, take_screenshot);
+    }
+    app.run();
+}
+
+/// The fox (its root walks; the glTF scene is a child turned to face the way it walks).
+#[derive(Component)]
+struct Fox;
+
+/// The prototype character.
+#[derive(Component)]
+struct Performer;
+
+fn setup(mut commands: Commands, options: Res<Options>) {
+    commands.spawn((
+        Name::new("Meadow"),
+        Landscape {
+            seed: options.seed,
+            sun: true,
+        },
+        AutoLod::default(),
+    ));
+    commands.spawn((
+        Name::new("Viewer"),
+        Camera3d::default(),
+        Transform::from_xyz(-3.0, 3.0, 15.0).looking_at(Vec3::new(2.0, 0.5, 0.0), Vec3::Y),
+        WalkCamera::default(),
+        Roam::idle().with_ground_offset(1.7).with_speed(3.0),
+        ClickToRoam,
+        ProceduralSky::default(),
+        DistanceFog {
+            color: Color::srgb(0.74, 0.80, 0.86),
+            directional_light_color: Color::srgba(1.0, 0.95, 0.85, 0.3),
+            directional_light_exponent: 30.0,
+            falloff: FogFalloff::from_visibility_colors(
+                140.0,
+                Color::srgb(0.55, 0.62, 0.7),
+                Color::srgb(0.8, 0.85, 0.9),
+            ),
+        },
+    ));
+}
+
+/// Once the meadow stands: marks what is ground and what blocks, and places the rock, the
+/// fox and the prototype on the ground.
+fn furnish_landscape(
+    spawned: On<LandscapeSpawned>,
+    mut commands: Commands,
+    assets: Res<AssetServer>,
+    grounds: Query<&LandscapeGround>,
+    parts: Query<(Entity, &LandscapePart)>,
+    children: Query<&Children>,
+) {
+    let meadow = spawned.entity;
+    for child in children.iter_descendants(meadow) {
+        match parts.get(child).map(|(_, p)| *p) {
+            Ok(LandscapePart::Terrain) => {
+                commands.entity(child).insert(RoamGround);
+            }
+            Ok(LandscapePart::Trunk | LandscapePart::Stone | LandscapePart::Water) => {
+                commands.entity(child).insert(RoamObstacle);
+            }
+            _ => {}
+        }
+    }
+    let Ok(ground) = grounds.get(meadow) else {
+        return;
+    };
+    let on_ground = |x: f32, z: f32| Vec3::new(x, ground.height_at(x, z), z);
+    for (x, z, size, turn) in [(5.0, 5.0, 2.4, 0.3), (-9.0, -2.0, 1.6, 2.0)] {
+        commands.spawn((
+            Name::new("Rock (fels.3ds)"),
+            WorldAssetRoot(assets.load(ThreeDsAssetLabel::Scene(0).from_asset(ROCK))),
+            Placement::new(Fit::Height(size))
+                .rotated(Quat::from_rotation_y(turn))
+                .at(on_ground(x, z)),
+            RoamObstacle,
+            AutoLod::default(),
+        ));
+    }
+    let start = FOX_ROUTE[0];
+    commands
+        .spawn((
+            Name::new("Fox"),
+            Fox,
+            Transform::from_translation(on_ground(start.x, start.y)),
+            Visibility::default(),
+            Roam::to(on_ground(FOX_ROUTE[1].x, FOX_ROUTE[1].y)).with_speed(1.1),
+        ))
+        .with_child((
+            WorldAssetRoot(assets.load(GltfAssetLabel::Scene(0).from_asset(FOX))),
+            GltfRig {
+                meters_per_unit: 0.01,
+                ..default()
+            },
+            Placement::new(Fit::Height(0.75)).rotated(Quat::from_rotation_y(PI)),
+        ));
+    commands.spawn((
+        Name::new("Prototype"),
+        Performer,
+        PrototypeCharacter::default(),
+        Transform::from_translation(on_ground(1.5, 8.0)).looking_at(on_ground(-3.0, 15.0), Vec3::Y),
+    ));
+}
+
+/// When the fox arrives, it walks on to the next point of its route.
+fn fox_walks_on(
+    arrived: On<Arrived>,
+    mut foxes: Query<&mut Roam, With<Fox>>,
+    mut leg: Local<usize>,
+) {
+    let Ok(mut roam) = foxes.get_mut(arrived.entity) else {
+        return;
+    };
+    *leg = (*leg + 1) % FOX_ROUTE.len();
+    let next = FOX_ROUTE[(*leg + 1) % FOX_ROUTE.len()];
+    roam.target = Some(Vec3::new(next.x, arrived.position.y, next.y));
+}
+
+fn load_motions(assets: Res<AssetServer>, mut library: ResMut<MotionLibrary>) {
+    library.load("jumps", assets.load(MOCAP));
+}
+
+/// Skinned bodies without LODs yet (not bone proxies, not generated levels).
+type BareBody = (
+    With<SkinnedMesh>,
+    Without<AutoLod>,
+    Without<LodMember>,
+    Without<BoneProxy>,
+);
+
+/// Skinned bodies get LODs too (skinning is kept); bone proxies do not.
+fn lod_for_characters(mut commands: Commands, bodies: Query<Entity, BareBody>) {
+    for body in &bodies {
+        commands.entity(body).insert(AutoLod::default());
+    }
+}
+
+/// Starts the prototype's mocap and the fox's own walk (sampled into the library) once each
+/// character has its clip.
+#[allow(clippy::too_many_arguments)]
+fn play_motions(
+    performers: Query<(Entity, &Rig), With<Performer>>,
+    foxes: Query<&Children, With<Fox>>,
+    rigs: Query<&Rig>,
+    motions: Query<&CharacterMotions>,
+    gltfs: Res<Assets<Gltf>>,
+    clips: Res<Assets<AnimationClip>>,
+    assets: Res<AssetServer>,
+    mut library: ResMut<MotionLibrary>,
+    mut play: MessageWriter<PlayMotion>,
+    mut started: Local<Vec<Entity>>,
+) {
+    let fox_gltf: Handle<Gltf> = assets.load(FOX);
+    for children in &foxes {
+        let Some((fox, rig)) = children
+            .iter()
+            .find_map(|c| rigs.get(c).ok().map(|r| (c, r)))
+        else {
+            continue;
+        };
+        if library.get("fox walk").is_none() {
+            let walk = gltfs
+                .get(&fox_gltf)
+                .and_then(|g| g.named_animations.get("Walk"))
+                .and_then(|h| clips.get(h));
+            if let Some(walk) = walk {
+                library.insert_sampled("fox walk", rig, walk, 30.0);
+            }
+        }
+        start_clip(fox, rig, "fox walk", &motions, &mut play, &mut started);
+    }
+    for (performer, rig) in &performers {
+        start_clip(performer, rig, "jumps", &motions, &mut play, &mut started);
+    }
+}
+
+/// Plays `clip` on `character` in a loop, once, as soon as the character has it.
+fn start_clip(
+    character: Entity,
+    rig: &Rig,
+    clip: &str,
+    motions: &Query<&CharacterMotions>,
+    play: &mut MessageWriter<PlayMotion>,
+    started: &mut Vec<Entity>,
+) {
+    let ready = motions.get(rig.player).is_ok_and(|m| m.get(clip).is_some());
+    if ready && !started.contains(&character) {
+        play.write(PlayMotion {
+            character,
+            clip: clip.into(),
+            transition: default(),
+            repeat: true,
+        });
+        started.push(character);
+    }
+}
+
+/// `--screenshot`: once everything is loaded and has LODs, `--frames` frames later, saves
+/// the window and exits (with an error if the picture is uniform).
+fn take_screenshot(
+    mut commands: Commands,
+    options: Res<Options>,
+    stats: Res<LodStats>,
+    rigs: Query<(), With<Rig>>,
+    ready_scenes: Query<(), With<Placed>>,
+    mut frames_ready: Local<u32>,
+) {
+    let loaded = rigs.iter().count() >= 2 && ready_scenes.iter().count() >= 3;
+    if !loaded || stats.pending > 0 || stats.generated == 0 {
+        return;
+    }
+    *frames_ready += 1;
+    if *frames_ready != options.frames {
+        return;
+    }
+    let Some(path) = options.screenshot.clone() else {
+        return;
+    };
+    commands.spawn(Screenshot::primary_window()).observe(
+        move |shot: On<ScreenshotCaptured>, mut exit: MessageWriter<AppExit>| {
+            let image = match shot.image.clone().try_into_dynamic() {
+                Ok(image) => image.to_rgb8(),
+                Err(e) => {
+                    eprintln!("cannot read the screenshot: {e}");
+                    exit.write(AppExit::error());
+                    return;
+                }
+            };
+            let spread = luma_spread(&image);
+            let saved = image.save(&path).map_err(|e| e.to_string());
+            println!(
+                "{{\"screenshot\": {:?}, \"width\": {}, \"height\": {}, \"luma_stddev\": {spread:.2}, \"saved\": {}}}",
+                path.display().to_string(),
+                image.width(),
+                image.height(),
+                saved.is_ok()
+            );
+            let uniform = spread < 4.0;
+            if let Err(e) = &saved {
+                eprintln!("cannot save {}: {e}", path.display());
+            }
+            if uniform {
+                eprintln!("the screenshot is blank or uniform");
+            }
+            exit.write(if saved.is_ok() && !uniform {
+                AppExit::Success
+            } else {
+                AppExit::error()
+            });
+        },
+    );
+}
+
+/// Standard deviation of the luma (0–255) of an image: near 0 for a blank or uniform one.
+fn luma_spread(image: &image::RgbImage) -> f64 {
+    let luma: Vec<f64> = image
+        .pixels()
+        .map(|p| 0.299 * f64::from(p[0]) + 0.587 * f64::from(p[1]) + 0.114 * f64::from(p[2]))
+        .collect();
+    let n = luma.len().max(1) as f64;
+    let mean = luma.iter().sum::<f64>() / n;
+    (luma.iter().map(|l| (l - mean).powi(2)).sum::<f64>() / n).sqrt()
+}

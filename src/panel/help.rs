@@ -1,0 +1,105 @@
+//! The on-screen help: the keys and mouse gestures of the walkthrough, read from
+//! [`WalkSettings`] so rebinding a key changes the help too.
+
+use bevy::prelude::*;
+use bevy_egui::{EguiContexts, egui};
+
+use crate::walk::WalkSettings;
+
+/// Registers the help overlay and its key.
+pub fn add_section(app: &mut App) {
+    app.init_resource::<HelpSettings>()
+        .add_systems(Update, toggle_help.run_if(super::keyboard_free))
+        .add_systems(bevy_egui::EguiPrimaryContextPass, show_help);
+}
+
+/// Whether the help is shown, and the key that toggles it.
+#[derive(Resource, Debug, Clone, Reflect)]
+#[reflect(Resource)]
+pub struct HelpSettings {
+    /// Show the help.
+    pub visible: bool,
+    /// Toggles the help (and the panel's window).
+    pub toggle: KeyCode,
+}
+
+impl Default for HelpSettings {
+    fn default() -> Self {
+        Self {
+            visible: true,
+            toggle: KeyCode::F1,
+        }
+    }
+}
+
+/// The help's lines for `settings`: (gesture, what it does).
+///
+/// ```
+/// use bevy_walkthrough::panel::help_lines;
+/// use bevy_walkthrough::walk::WalkSettings;
+/// let lines = help_lines(&WalkSettings::default());
+/// assert!(lines.iter().any(|(keys, _)| keys.contains("KeyW")));
+/// ```
+pub fn help_lines(settings: &WalkSettings) -> Vec<(String, &'static str)> {
+    let keys = format!(
+        "{:?} {:?} {:?} {:?}",
+        settings.forward, settings.left, settings.back, settings.right
+    );
+    vec![
+        (keys, "walk (first person) / pan (orbit)"),
+        (format!("{:?}", settings.sprint), "hold to walk faster"),
+        (
+            format!("{:?} drag", settings.look_button),
+            "look around / orbit",
+        ),
+        ("Wheel".into(), "zoom (orbit view)"),
+        (
+            format!("{:?}", settings.toggle_view),
+            "first-person ↔ orbit view",
+        ),
+        (
+            "Left click ground".into(),
+            "roam there along the planned path",
+        ),
+        ("Left drag a bone".into(), "repose the character"),
+        ("F1".into(), "hide / show this help and the panel"),
+    ]
+}
+
+/// Toggles the help and the panel window with the help key.
+pub fn toggle_help(
+    keys: Res<ButtonInput<KeyCode>>,
+    mut help: ResMut<HelpSettings>,
+    mut panel: ResMut<super::PanelSettings>,
+) {
+    if keys.just_pressed(help.toggle) {
+        help.visible = !help.visible;
+        panel.visible = help.visible;
+    }
+}
+
+/// Draws the help in the bottom-left corner.
+pub fn show_help(
+    mut contexts: EguiContexts,
+    help: Res<HelpSettings>,
+    settings: Res<WalkSettings>,
+) -> Result {
+    if !help.visible {
+        return Ok(());
+    }
+    let ctx = contexts.ctx_mut()?;
+    egui::Area::new(egui::Id::new("walkthrough_help"))
+        .anchor(egui::Align2::LEFT_BOTTOM, egui::vec2(12.0, -12.0))
+        .show(ctx, |ui| {
+            egui::Frame::popup(ui.style()).show(ui, |ui| {
+                egui::Grid::new("help_grid").show(ui, |ui| {
+                    for (keys, what) in help_lines(&settings) {
+                        ui.strong(keys);
+                        ui.label(what);
+                        ui.end_row();
+                    }
+                });
+            });
+        });
+    Ok(())
+}
