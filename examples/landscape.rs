@@ -7,8 +7,8 @@
 //! cargo run --example landscape -- --screenshot docs/landscape.png [--frames N] [--seed S]
 //! ```
 //!
-//! With `--screenshot FILE.png` the window is 960 × 540; after `N` frames (default 40, enough
-//! for textures and the environment map to be ready) the primary window is captured, saved
+//! With `--screenshot FILE.png` the window is 960 × 540; after `N` frames (default 120: on lavapipe
+//! fewer frames can still be black while pipelines compile) the primary window is captured, saved
 //! and the app exits (status 1 if the file could not be written). On a machine without a GPU
 //! it runs on Mesa's lavapipe under a virtual X server:
 //! `xvfb-run -a -s "-screen 0 1280x720x24" cargo run --example landscape -- --screenshot x.png`.
@@ -35,7 +35,7 @@ struct Options {
 fn options() -> Result<Options, String> {
     let mut out = Options {
         screenshot: None,
-        frames: 40,
+        frames: 120,
         seed: 1,
     };
     let mut args = std::env::args().skip(1);

@@ -78,7 +78,7 @@ pub fn toggle_help(
     }
 }
 
-/// Draws the help in the bottom-left corner.
+/// Draws the help in the bottom-right corner.
 pub fn show_help(
     mut contexts: EguiContexts,
     help: Res<HelpSettings>,
@@ -89,7 +89,7 @@ pub fn show_help(
     }
     let ctx = contexts.ctx_mut()?;
     egui::Area::new(egui::Id::new("walkthrough_help"))
-        .anchor(egui::Align2::LEFT_BOTTOM, egui::vec2(12.0, -12.0))
+        .anchor(egui::Align2::RIGHT_BOTTOM, egui::vec2(-12.0, -12.0))
         .show(ctx, |ui| {
             egui::Frame::popup(ui.style()).show(ui, |ui| {
                 egui::Grid::new("help_grid").show(ui, |ui| {

@@ -1,0 +1,284 @@
+//! Frame cost of the crate's systems (paper IV: the walkthrough must stay fluent): a headless
+//! app with every plugin, 10 000 meshes with generated LODs and 1 000 roaming agents on a
+//! 100 m field with obstacles, no rendering. Prints one JSON object: mean and p95 wall time
+//! per frame of each plugin's system sets, of the whole frame, and the crate's fraction.
+//!
+//! ```text
+//! cargo run --release --example bench_frame [-- --frames N --lod N --agents N]
+//! ```
+//!
+//! The schedules run single-threaded so each set's time is its own: a stamp system runs
+//! just before and just after each set. Agents get a new random target on arrival (fixed
+//! seed), so planning and re-planning stay in the measured frames. Measurement starts once
+//! every LOD chain is built and the nav map is ready.
+
+use std::collections::BTreeMap;
+use std::time::{Duration, Instant};
+
+use bevy::animation::AnimationPlugin;
+use bevy::asset::AssetPlugin;
+use bevy::ecs::schedule::{ExecutorKind, InternedSystemSet, ScheduleLabel};
+use bevy::image::ImagePlugin;
+use bevy::input::InputPlugin;
+use bevy::mesh::MeshPlugin;
+use bevy::prelude::*;
+use bevy::time::TimeUpdateStrategy;
+use bevy::world_serialization::WorldSerializationPlugin;
+use bevy_walkthrough::lod::LodSystems;
+use bevy_walkthrough::lod::chain::ChainOptions;
+use bevy_walkthrough::prelude::*;
+use bevy_walkthrough::rig::{RigPlugin, RigSystems};
+use bevy_walkthrough::roam::RoamSystems;
+use bevy_walkthrough::scene::SceneSystems;
+use bevy_walkthrough::texturing::TexturingSystems;
+use bevy_walkthrough::walk::WalkSystems;
+
+struct Options {
+    frames: usize,
+    lod: usize,
+    agents: usize,
+}
+
+fn options() -> Result<Options, String> {
+    let mut o = Options {
+        frames: 300,
+        lod: 10_000,
+        agents: 1_000,
+    };
+    let mut args = std::env::args().skip(1);
+    while let Some(arg) = args.next() {
+        let value: usize = args
+            .next()
+            .ok_or(format!("{arg} needs a value"))?
+            .parse()
+            .map_err(|e| format!("{arg}: {e}"))?;
+        match arg.as_str() {
+            "--frames" => o.frames = value,
+            "--lod" => o.lod = value,
+            "--agents" => o.agents = value,
+            _ => return Err(format!("unknown argument {arg}")),
+        }
+    }
+    Ok(o)
+}
+
+/// Per-set wall times of the current frame, and of every measured frame.
+#[derive(Resource, Default)]
+struct Timings {
+    started: BTreeMap<&'static str, Instant>,
+    this_frame: BTreeMap<&'static str, Duration>,
+    measuring: bool,
+    frames: BTreeMap<&'static str, Vec<f64>>,
+}
+
+/// Adds stamps around `set` in `schedule`, accounted under `name`.
+fn time_set(app: &mut App, schedule: impl ScheduleLabel + Clone, set: impl SystemSet, name: &'static str) {
+    let set: InternedSystemSet = set.intern();
+    app.add_systems(
+        schedule.clone(),
+        (move |mut t: ResMut<Timings>| {
+            t.started.insert(name, Instant::now());
+        })
+        .before(set),
+    )
+    .add_systems(
+        schedule,
+        (move |mut t: ResMut<Timings>| {
+            if let Some(start) = t.started.remove(name) {
+                *t.this_frame.entry(name).or_default() += start.elapsed();
+            }
+        })
+        .after(set),
+    );
+}
+
+fn main() {
+    let options = match options() {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("{e}\nusage: bench_frame [--frames N] [--lod N] [--agents N]");
+            std::process::exit(2);
+        }
+    };
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        TransformPlugin,
+        InputPlugin,
+        AssetPlugin::default(),
+        ImagePlugin::default(),
+        MeshPlugin,
+        AnimationPlugin,
+        WorldSerializationPlugin,
+        WalkthroughPlugins.set(RigPlugin {
+            mesh_picking: false,
+        }),
+    ))
+    .init_asset::<StandardMaterial>()
+    .init_resource::<Timings>()
+    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
+        1.0 / 60.0,
+    )))
+    .add_observer(walk_on);
+    for schedule in [Update.intern(), PostUpdate.intern()] {
+        app.edit_schedule(schedule, |s| {
+            s.set_executor_kind(ExecutorKind::SingleThreaded);
+        });
+    }
+    time_set(&mut app, Update, RoamSystems::Map, "roam");
+    time_set(&mut app, Update, RoamSystems::Input, "roam");
+    time_set(&mut app, Update, RoamSystems::Plan, "roam");
+    time_set(&mut app, Update, RoamSystems::Move, "roam");
+    time_set(&mut app, Update, LodSystems::Generate, "lod");
+    time_set(&mut app, Update, RigSystems::Prepare, "rig");
+    time_set(&mut app, PostUpdate, RigSystems::Check, "rig");
+    time_set(&mut app, Update, WalkSystems, "walk");
+    time_set(&mut app, Update, TexturingSystems::Spawn, "texturing");
+    time_set(&mut app, Update, TexturingSystems::Animate, "texturing");
+    time_set(&mut app, PostUpdate, SceneSystems::Place, "scene");
+    app.finish();
+    app.cleanup();
+    populate(&mut app, &options);
+    let setup = Instant::now();
+    while !ready(&app) {
+        if setup.elapsed() > Duration::from_secs(600) {
+            eprintln!("LOD chains or the nav map not ready after 10 minutes");
+            std::process::exit(1);
+        }
+        app.update();
+    }
+    let setup_s = setup.elapsed().as_secs_f64();
+    app.world_mut().resource_mut::<Timings>().measuring = true;
+    let mut frame_ms = Vec::with_capacity(options.frames);
+    for _ in 0..options.frames {
+        let start = Instant::now();
+        app.update();
+        frame_ms.push(start.elapsed().as_secs_f64() * 1e3);
+        collect(app.world_mut());
+    }
+    report(&app, &options, &frame_ms, setup_s);
+}
+
+/// A 100 m floor, 200 boxes on it, `lod` LOD meshes in a grid and `agents` roaming agents.
+fn populate(app: &mut App, options: &Options) {
+    let world = app.world_mut();
+    let mut meshes = world.resource_mut::<Assets<Mesh>>();
+    let floor = meshes.add(Plane3d::default().mesh().size(100.0, 100.0));
+    let block = meshes.add(Cuboid::new(2.0, 2.0, 2.0));
+    let rock = meshes.add(Sphere::new(0.4).mesh().uv(24, 12));
+    let material = world
+        .resource_mut::<Assets<StandardMaterial>>()
+        .add(StandardMaterial::default());
+    world.spawn((Mesh3d(floor), Transform::default(), RoamGround));
+    let mut rng = Lcg(7);
+    for _ in 0..200 {
+        let at = Vec3::new(rng.range(-45.0, 45.0), 1.0, rng.range(-45.0, 45.0));
+        world.spawn((Mesh3d(block.clone()), Transform::from_translation(at), RoamObstacle));
+    }
+    let lod = AutoLod {
+        chain: ChainOptions {
+            measure: None,
+            ..default()
+        },
+        ..default()
+    };
+    let side = (options.lod as f32).sqrt().ceil() as usize;
+    for i in 0..options.lod {
+        let (x, z) = ((i % side) as f32, (i / side) as f32);
+        let at = Vec3::new(x - side as f32 / 2.0, 3.0, z - side as f32 / 2.0);
+        world.spawn((
+            Mesh3d(rock.clone()),
+            MeshMaterial3d(material.clone()),
+            Transform::from_translation(at),
+            lod.clone(),
+        ));
+    }
+    for _ in 0..options.agents {
+        let from = Vec3::new(rng.range(-48.0, 48.0), 0.0, rng.range(-48.0, 48.0));
+        let to = Vec3::new(rng.range(-48.0, 48.0), 0.0, rng.range(-48.0, 48.0));
+        world.spawn((Transform::from_translation(from), Roam::to(to).with_speed(1.5)));
+    }
+    world.spawn((
+        Camera3d::default(),
+        Transform::from_xyz(0.0, 1.7, 50.0),
+        WalkCamera::default(),
+    ));
+}
+
+/// Every LOD chain built and the nav map in place.
+fn ready(app: &App) -> bool {
+    let world = app.world();
+    let lod = world.resource::<LodStats>();
+    lod.pending == 0 && lod.generated > 0 && !world.resource::<RoamMap>().layers().is_empty()
+}
+
+/// A new random target for an agent that arrived.
+fn walk_on(arrived: On<Arrived>, mut agents: Query<&mut Roam>, mut rng: Local<Option<Lcg>>) {
+    let rng = rng.get_or_insert(Lcg(11));
+    if let Ok(mut roam) = agents.get_mut(arrived.entity) {
+        roam.target = Some(Vec3::new(rng.range(-48.0, 48.0), 0.0, rng.range(-48.0, 48.0)));
+    }
+}
+
+/// Moves this frame's set times into the measured series.
+fn collect(world: &mut World) {
+    let mut t = world.resource_mut::<Timings>();
+    if !t.measuring {
+        return;
+    }
+    let frame = std::mem::take(&mut t.this_frame);
+    for name in ["roam", "lod", "rig", "walk", "texturing", "scene"] {
+        let ms = frame.get(name).map_or(0.0, |d| d.as_secs_f64() * 1e3);
+        t.frames.entry(name).or_default().push(ms);
+    }
+}
+
+/// Mean and 95th percentile.
+fn summary(values: &[f64]) -> (f64, f64) {
+    if values.is_empty() {
+        return (0.0, 0.0);
+    }
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let p95 = sorted[((sorted.len() as f64 * 0.95).ceil() as usize).clamp(1, sorted.len()) - 1];
+    (values.iter().sum::<f64>() / values.len() as f64, p95)
+}
+
+fn report(app: &App, options: &Options, frame_ms: &[f64], setup_s: f64) {
+    let timings = app.world().resource::<Timings>();
+    let n = frame_ms.len();
+    let crate_ms: Vec<f64> = (0..n)
+        .map(|i| timings.frames.values().map(|v| v[i]).sum())
+        .collect();
+    let sets: Vec<String> = timings
+        .frames
+        .iter()
+        .map(|(name, v)| {
+            let (mean, p95) = summary(v);
+            format!("\"{name}\": {{\"mean_ms\": {mean:.4}, \"p95_ms\": {p95:.4}}}")
+        })
+        .collect();
+    let (frame_mean, frame_p95) = summary(frame_ms);
+    let (crate_mean, crate_p95) = summary(&crate_ms);
+    let stats = app.world().resource::<RoamStats>();
+    let lod = app.world().resource::<LodStats>();
+    println!(
+        "{{\"frames\": {n}, \"lod_entities\": {}, \"lod_generated\": {}, \"agents\": {}, \"plans\": {}, \"setup_s\": {setup_s:.1}, \"frame\": {{\"mean_ms\": {frame_mean:.4}, \"p95_ms\": {frame_p95:.4}}}, \"crate\": {{\"mean_ms\": {crate_mean:.4}, \"p95_ms\": {crate_p95:.4}}}, \"crate_fraction\": {:.3}, \"sets\": {{{}}}}}",
+        options.lod,
+        lod.generated,
+        options.agents,
+        stats.plans,
+        if frame_mean > 0.0 { crate_mean / frame_mean } else { 0.0 },
+        sets.join(", ")
+    );
+}
+
+/// A small fixed-seed generator (the layout is the same on every run).
+struct Lcg(u64);
+
+impl Lcg {
+    fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        lo + (hi - lo) * ((self.0 >> 40) as f32 / (1u64 << 24) as f32)
+    }
+}
