@@ -72,7 +72,12 @@ struct Timings {
 }
 
 /// Adds stamps around `set` in `schedule`, accounted under `name`.
-fn time_set(app: &mut App, schedule: impl ScheduleLabel + Clone, set: impl SystemSet, name: &'static str) {
+fn time_set(
+    app: &mut App,
+    schedule: impl ScheduleLabel + Clone,
+    set: impl SystemSet,
+    name: &'static str,
+) {
     let set: InternedSystemSet = set.intern();
     app.add_systems(
         schedule.clone(),
@@ -173,7 +178,11 @@ fn populate(app: &mut App, options: &Options) {
     let mut rng = Lcg(7);
     for _ in 0..200 {
         let at = Vec3::new(rng.range(-45.0, 45.0), 1.0, rng.range(-45.0, 45.0));
-        world.spawn((Mesh3d(block.clone()), Transform::from_translation(at), RoamObstacle));
+        world.spawn((
+            Mesh3d(block.clone()),
+            Transform::from_translation(at),
+            RoamObstacle,
+        ));
     }
     let lod = AutoLod {
         chain: ChainOptions {
@@ -196,7 +205,10 @@ fn populate(app: &mut App, options: &Options) {
     for _ in 0..options.agents {
         let from = Vec3::new(rng.range(-48.0, 48.0), 0.0, rng.range(-48.0, 48.0));
         let to = Vec3::new(rng.range(-48.0, 48.0), 0.0, rng.range(-48.0, 48.0));
-        world.spawn((Transform::from_translation(from), Roam::to(to).with_speed(1.5)));
+        world.spawn((
+            Transform::from_translation(from),
+            Roam::to(to).with_speed(1.5),
+        ));
     }
     world.spawn((
         Camera3d::default(),
@@ -216,7 +228,11 @@ fn ready(app: &App) -> bool {
 fn walk_on(arrived: On<Arrived>, mut agents: Query<&mut Roam>, mut rng: Local<Option<Lcg>>) {
     let rng = rng.get_or_insert(Lcg(11));
     if let Ok(mut roam) = agents.get_mut(arrived.entity) {
-        roam.target = Some(Vec3::new(rng.range(-48.0, 48.0), 0.0, rng.range(-48.0, 48.0)));
+        roam.target = Some(Vec3::new(
+            rng.range(-48.0, 48.0),
+            0.0,
+            rng.range(-48.0, 48.0),
+        ));
     }
 }
 
@@ -268,7 +284,11 @@ fn report(app: &App, options: &Options, frame_ms: &[f64], setup_s: f64) {
         lod.generated,
         options.agents,
         stats.plans,
-        if frame_mean > 0.0 { crate_mean / frame_mean } else { 0.0 },
+        if frame_mean > 0.0 {
+            crate_mean / frame_mean
+        } else {
+            0.0
+        },
         sets.join(", ")
     );
 }
@@ -278,7 +298,10 @@ struct Lcg(u64);
 
 impl Lcg {
     fn range(&mut self, lo: f32, hi: f32) -> f32 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         lo + (hi - lo) * ((self.0 >> 40) as f32 / (1u64 << 24) as f32)
     }
 }

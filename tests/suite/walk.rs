@@ -15,13 +15,13 @@ use bevy::input::InputPlugin;
 use bevy::input::keyboard::{Key, KeyboardInput, NativeKey};
 use bevy::mesh::MeshPlugin;
 use bevy::picking::backend::HitData;
-use bevy::picking::events::{Click, Pointer};
+use bevy::picking::events::{Click, Drag, DragEnd, DragStart, Pointer};
 use bevy::picking::pointer::{Location, PointerButton, PointerId};
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use bevy::world_serialization::WorldSerializationPlugin;
 use bevy_walkthrough::prelude::*;
-use bevy_walkthrough::rig::RigPlugin;
+use bevy_walkthrough::rig::{BoneProxy, RigPlugin};
 use bevy_walkthrough::texturing::TexturingSettings;
 use bevy_walkthrough::walk::steer::Look;
 
@@ -224,7 +224,7 @@ fn walking_keys_take_over_from_a_roam_and_tab_swaps_to_the_orbit_view() {
 }
 
 #[test]
-fn every_plugin_runs_the_walkthrough_scene_for_300_frames() {
+fn every_plugin_runs_the_walkthrough_scene_for_300_frames_and_a_drag_reposes_a_bone() {
     let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets");
     let plugins = WalkthroughPlugins.set(RigPlugin {
         mesh_picking: false,
@@ -305,6 +305,90 @@ fn every_plugin_runs_the_walkthrough_scene_for_300_frames() {
     assert_eq!(lod.failed, 0);
     assert!(lod.generated + lod.pending > 0, "{lod:?}");
     assert!(world.get::<WalkCamera>(camera).is_some());
+
+    // A drag on the left forearm's proxy, as picking reports it, reposes that joint.
+    let rig = world.get::<Rig>(performer).unwrap().clone();
+    let elbow = rig.skeleton.find("LeftForeArm").expect("prototype forearm");
+    let before = app
+        .world()
+        .get::<Transform>(rig.joints[elbow])
+        .unwrap()
+        .rotation;
+    let proxy = {
+        let world = app.world_mut();
+        let mut proxies = world.query::<(Entity, &BoneProxy)>();
+        proxies
+            .iter(world)
+            .find(|(_, p)| p.rig == performer && p.joint == elbow)
+            .map(|(e, _)| e)
+            .expect("a proxy for the forearm")
+    };
+    drag(
+        &mut app,
+        proxy,
+        camera,
+        &[Vec2::new(60.0, -30.0), Vec2::new(40.0, 10.0)],
+    );
+    app.update();
+    let after = app
+        .world()
+        .get::<Transform>(rig.joints[elbow])
+        .unwrap()
+        .rotation;
+    assert!(
+        after.angle_between(before) > 2f32.to_radians(),
+        "{before:?} → {after:?}"
+    );
+    let editor = app.world().resource::<PoseEditor>();
+    assert_eq!(
+        editor.selected.map(|s| (s.character, s.joint)),
+        Some((performer, elbow))
+    );
+}
+
+/// Triggers the pointer events of a primary-button drag on `target` seen from `camera`.
+fn drag(app: &mut App, target: Entity, camera: Entity, deltas: &[Vec2]) {
+    let location = Location {
+        target: NormalizedRenderTarget::None {
+            width: 800,
+            height: 600,
+        },
+        position: Vec2::new(400.0, 300.0),
+    };
+    let hit = HitData::new(camera, 1.0, None, None);
+    let world = app.world_mut();
+    let start = DragStart {
+        button: PointerButton::Primary,
+        hit,
+    };
+    world.trigger(Pointer::new(
+        PointerId::Mouse,
+        location.clone(),
+        start,
+        target,
+    ));
+    let mut distance = Vec2::ZERO;
+    for &delta in deltas {
+        distance += delta;
+        let drag = Drag {
+            button: PointerButton::Primary,
+            distance,
+            delta,
+        };
+        world.trigger(Pointer::new(
+            PointerId::Mouse,
+            location.clone(),
+            drag,
+            target,
+        ));
+        world.flush();
+    }
+    let end = DragEnd {
+        button: PointerButton::Primary,
+        distance,
+    };
+    world.trigger(Pointer::new(PointerId::Mouse, location, end, target));
+    world.flush();
 }
 
 fn mark_landscape(
