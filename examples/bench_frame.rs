@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 
 use bevy::animation::AnimationPlugin;
 use bevy::asset::AssetPlugin;
-use bevy::ecs::schedule::{ExecutorKind, InternedSystemSet, ScheduleLabel};
+use bevy::ecs::schedule::{InternedSystemSet, ScheduleLabel, SingleThreadedExecutor};
 use bevy::image::ImagePlugin;
 use bevy::input::InputPlugin;
 use bevy::mesh::MeshPlugin;
@@ -127,7 +127,7 @@ fn main() {
     .add_observer(walk_on);
     for schedule in [Update.intern(), PostUpdate.intern()] {
         app.edit_schedule(schedule, |s| {
-            s.set_executor_kind(ExecutorKind::SingleThreaded);
+            s.set_executor(SingleThreadedExecutor::new());
         });
     }
     time_set(&mut app, Update, RoamSystems::Map, "roam");

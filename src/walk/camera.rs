@@ -12,6 +12,7 @@
 //! The pointer belongs to the panel when egui wants it ([`panel_owns_pointer`]), and keys to a text
 //! field that has focus ([`panel_owns_keyboard`]): this module asks there and nowhere else.
 
+use bevy::ecs::system::SystemParam;
 use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll, MouseScrollUnit};
 use bevy::prelude::*;
 
@@ -153,30 +154,37 @@ struct Gesture {
     zoom: f32,
 }
 
-fn read_gesture(
-    settings: &WalkSettings,
-    keys: &ButtonInput<KeyCode>,
-    buttons: &ButtonInput<MouseButton>,
-    motion: &AccumulatedMouseMotion,
-    scroll: &AccumulatedMouseScroll,
-    pointer: bool,
-    keyboard: bool,
-) -> Gesture {
-    let mut gesture = Gesture::default();
-    if keyboard {
-        gesture.keys = settings.move_keys(keys);
-        gesture.sprint = keys.pressed(settings.sprint);
-    }
-    if pointer {
-        if buttons.pressed(settings.look_button) {
-            gesture.look = motion.delta;
+/// What the camera systems read their [`Gesture`] from.
+#[derive(SystemParam)]
+pub struct GestureInput<'w> {
+    settings: Res<'w, WalkSettings>,
+    keys: Res<'w, ButtonInput<KeyCode>>,
+    buttons: Res<'w, ButtonInput<MouseButton>>,
+    motion: Res<'w, AccumulatedMouseMotion>,
+    scroll: Res<'w, AccumulatedMouseScroll>,
+    egui: Option<Res<'w, EguiWantsInput>>,
+}
+
+impl GestureInput<'_> {
+    /// This frame's gesture: keys unless a text field has them, mouse unless the panel has it.
+    fn read(&self) -> Gesture {
+        let egui = self.egui.as_deref();
+        let mut gesture = Gesture::default();
+        if !panel_owns_keyboard(egui) {
+            gesture.keys = self.settings.move_keys(&self.keys);
+            gesture.sprint = self.keys.pressed(self.settings.sprint);
         }
-        gesture.zoom = match scroll.unit {
-            MouseScrollUnit::Line => scroll.delta.y,
-            MouseScrollUnit::Pixel => scroll.delta.y / 40.0,
-        };
+        if !panel_owns_pointer(egui) {
+            if self.buttons.pressed(self.settings.look_button) {
+                gesture.look = self.motion.delta;
+            }
+            gesture.zoom = match self.scroll.unit {
+                MouseScrollUnit::Line => self.scroll.delta.y,
+                MouseScrollUnit::Pixel => self.scroll.delta.y / 40.0,
+            };
+        }
+        gesture
     }
-    gesture
 }
 
 /// Swaps the view of every [`WalkCamera`] when the view key is pressed: the orbit starts
@@ -203,23 +211,13 @@ pub fn toggle_view(
 }
 
 /// Walks and turns first-person cameras; see the module docs.
-#[allow(clippy::too_many_arguments)]
 pub fn steer_first_person(
     time: Res<Time>,
-    settings: Res<WalkSettings>,
-    keys: Res<ButtonInput<KeyCode>>,
-    buttons: Res<ButtonInput<MouseButton>>,
-    motion: Res<AccumulatedMouseMotion>,
-    scroll: Res<AccumulatedMouseScroll>,
-    egui: Option<Res<EguiWantsInput>>,
+    input: GestureInput,
     map: Option<Res<RoamMap>>,
     mut cameras: Query<(&mut WalkCamera, &mut Transform, Option<&mut Roam>)>,
 ) {
-    let egui = egui.as_deref();
-    let (pointer, keyboard) = (!panel_owns_pointer(egui), !panel_owns_keyboard(egui));
-    let gesture = read_gesture(
-        &settings, &keys, &buttons, &motion, &scroll, pointer, keyboard,
-    );
+    let (gesture, settings) = (input.read(), &input.settings);
     let dt = time.delta_secs();
     for (mut camera, mut transform, roam) in &mut cameras {
         if camera.view != View::FirstPerson {
@@ -272,22 +270,12 @@ fn ground_below(map: &RoamMap, radius: f32, p: Vec3) -> Option<f32> {
 }
 
 /// Turns, zooms and pans orbit cameras; see the module docs.
-#[allow(clippy::too_many_arguments)]
 pub fn steer_orbit(
     time: Res<Time>,
-    settings: Res<WalkSettings>,
-    keys: Res<ButtonInput<KeyCode>>,
-    buttons: Res<ButtonInput<MouseButton>>,
-    motion: Res<AccumulatedMouseMotion>,
-    scroll: Res<AccumulatedMouseScroll>,
-    egui: Option<Res<EguiWantsInput>>,
+    input: GestureInput,
     mut cameras: Query<(&mut WalkCamera, &mut Transform)>,
 ) {
-    let egui = egui.as_deref();
-    let (pointer, keyboard) = (!panel_owns_pointer(egui), !panel_owns_keyboard(egui));
-    let gesture = read_gesture(
-        &settings, &keys, &buttons, &motion, &scroll, pointer, keyboard,
-    );
+    let (gesture, settings) = (input.read(), &input.settings);
     let (min, max) = settings.orbit_distance;
     for (mut camera, mut transform) in &mut cameras {
         if camera.view != View::Orbit {

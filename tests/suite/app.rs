@@ -56,3 +56,53 @@ pub fn temp_dir(name: &str) -> std::path::PathBuf {
     std::fs::create_dir_all(&dir).expect("create test dir");
     dir
 }
+
+/// Triggers the pointer events of a primary-button drag on `target` seen from `camera`, as
+/// Bevy's picking would (a window-less 800 × 600 target).
+pub fn drag(app: &mut App, target: Entity, camera: Entity, deltas: &[Vec2]) {
+    use bevy::camera::NormalizedRenderTarget;
+    use bevy::picking::backend::HitData;
+    use bevy::picking::events::{Drag, DragEnd, DragStart, Pointer};
+    use bevy::picking::pointer::{Location, PointerButton, PointerId};
+    let location = Location {
+        target: NormalizedRenderTarget::None {
+            width: 800,
+            height: 600,
+        },
+        position: Vec2::new(400.0, 300.0),
+    };
+    let hit = HitData::new(camera, 1.0, None, None);
+    let world = app.world_mut();
+    let start = DragStart {
+        button: PointerButton::Primary,
+        hit,
+    };
+    world.trigger(Pointer::new(
+        PointerId::Mouse,
+        location.clone(),
+        start,
+        target,
+    ));
+    let mut distance = Vec2::ZERO;
+    for &delta in deltas {
+        distance += delta;
+        let drag = Drag {
+            button: PointerButton::Primary,
+            distance,
+            delta,
+        };
+        world.trigger(Pointer::new(
+            PointerId::Mouse,
+            location.clone(),
+            drag,
+            target,
+        ));
+        world.flush();
+    }
+    let end = DragEnd {
+        button: PointerButton::Primary,
+        distance,
+    };
+    world.trigger(Pointer::new(PointerId::Mouse, location, end, target));
+    world.flush();
+}

@@ -15,7 +15,7 @@ use bevy::input::InputPlugin;
 use bevy::input::keyboard::{Key, KeyboardInput, NativeKey};
 use bevy::mesh::MeshPlugin;
 use bevy::picking::backend::HitData;
-use bevy::picking::events::{Click, Drag, DragEnd, DragStart, Pointer};
+use bevy::picking::events::{Click, Pointer};
 use bevy::picking::pointer::{Location, PointerButton, PointerId};
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
@@ -24,6 +24,8 @@ use bevy_walkthrough::prelude::*;
 use bevy_walkthrough::rig::{BoneProxy, RigPlugin};
 use bevy_walkthrough::texturing::TexturingSettings;
 use bevy_walkthrough::walk::steer::Look;
+
+use crate::app::drag;
 
 /// A window-less app with input, meshes, 60 fps of manual time and `plugins`.
 fn app_with<M>(assets: &Path, plugins: impl Plugins<M>) -> App {
@@ -344,51 +346,6 @@ fn every_plugin_runs_the_walkthrough_scene_for_300_frames_and_a_drag_reposes_a_b
         editor.selected.map(|s| (s.character, s.joint)),
         Some((performer, elbow))
     );
-}
-
-/// Triggers the pointer events of a primary-button drag on `target` seen from `camera`.
-fn drag(app: &mut App, target: Entity, camera: Entity, deltas: &[Vec2]) {
-    let location = Location {
-        target: NormalizedRenderTarget::None {
-            width: 800,
-            height: 600,
-        },
-        position: Vec2::new(400.0, 300.0),
-    };
-    let hit = HitData::new(camera, 1.0, None, None);
-    let world = app.world_mut();
-    let start = DragStart {
-        button: PointerButton::Primary,
-        hit,
-    };
-    world.trigger(Pointer::new(
-        PointerId::Mouse,
-        location.clone(),
-        start,
-        target,
-    ));
-    let mut distance = Vec2::ZERO;
-    for &delta in deltas {
-        distance += delta;
-        let drag = Drag {
-            button: PointerButton::Primary,
-            distance,
-            delta,
-        };
-        world.trigger(Pointer::new(
-            PointerId::Mouse,
-            location.clone(),
-            drag,
-            target,
-        ));
-        world.flush();
-    }
-    let end = DragEnd {
-        button: PointerButton::Primary,
-        distance,
-    };
-    world.trigger(Pointer::new(PointerId::Mouse, location, end, target));
-    world.flush();
 }
 
 fn mark_landscape(

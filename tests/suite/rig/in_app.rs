@@ -8,13 +8,9 @@ use std::time::Duration;
 
 use bevy::animation::AnimationPlugin;
 use bevy::asset::AssetPlugin;
-use bevy::camera::NormalizedRenderTarget;
 use bevy::gltf::{Gltf, GltfPlugin};
 use bevy::image::ImagePlugin;
 use bevy::mesh::MeshPlugin;
-use bevy::picking::backend::HitData;
-use bevy::picking::events::{Drag, DragEnd, DragStart, Pointer};
-use bevy::picking::pointer::{Location, PointerButton, PointerId};
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use bevy::world_serialization::{WorldAssetRoot, WorldSerializationPlugin};
@@ -29,7 +25,7 @@ use bevy_walkthrough::rig::{
     ProxyMaterials, Rig, RigPlugin, RigSkeleton, SelectedJoint,
 };
 
-use crate::app::{run_until, temp_dir};
+use crate::app::{drag, run_until, temp_dir};
 
 /// A headless app with assets from `dir` and the rig plugin (no renderer, no picking input).
 fn rig_app(dir: &Path) -> App {
@@ -185,53 +181,6 @@ fn a_bvh_file_loads_through_the_asset_server_and_plays_on_the_prototype() {
         (angle - expected).abs() < 1.5,
         "knee {angle}° at {seek} s, expected {expected}°"
     );
-}
-
-/// Triggers the pointer events of a primary-button drag on `target`.
-fn drag(app: &mut App, target: Entity, camera: Entity, deltas: &[Vec2]) {
-    let location = Location {
-        target: NormalizedRenderTarget::None {
-            width: 800,
-            height: 600,
-        },
-        position: Vec2::new(400.0, 300.0),
-    };
-    let hit = HitData::new(camera, 1.0, None, None);
-    let world = app.world_mut();
-    world.trigger(Pointer::new(
-        PointerId::Mouse,
-        location.clone(),
-        DragStart {
-            button: PointerButton::Primary,
-            hit,
-        },
-        target,
-    ));
-    let mut distance = Vec2::ZERO;
-    for &delta in deltas {
-        distance += delta;
-        world.trigger(Pointer::new(
-            PointerId::Mouse,
-            location.clone(),
-            Drag {
-                button: PointerButton::Primary,
-                distance,
-                delta,
-            },
-            target,
-        ));
-        world.flush();
-    }
-    world.trigger(Pointer::new(
-        PointerId::Mouse,
-        location,
-        DragEnd {
-            button: PointerButton::Primary,
-            distance,
-        },
-        target,
-    ));
-    world.flush();
 }
 
 fn proxy_of(app: &mut App, character: Entity, joint: usize) -> Entity {
