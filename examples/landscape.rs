@@ -7,76 +7,29 @@
 //! cargo run --example landscape -- --screenshot docs/landscape.png [--frames N] [--seed S]
 //! ```
 //!
-//! With `--screenshot FILE.png` the window is 960 × 540; after `N` frames (default 120: on lavapipe
-//! fewer frames can still be black while pipelines compile) the primary window is captured, saved
-//! and the app exits (status 1 if the file could not be written). On a machine without a GPU
-//! it runs on Mesa's lavapipe under a virtual X server:
+//! With `--screenshot FILE.png` the window is 960 × 540; after `N` frames (default 120: on
+//! lavapipe fewer frames can still be black while pipelines compile) the primary window is
+//! captured and saved, and the app exits (status 1 if the file could not be written or the
+//! picture is uniform). On a machine without a GPU it runs on Mesa's lavapipe under a virtual
+//! X server:
 //! `xvfb-run -a -s "-screen 0 1280x720x24" cargo run --example landscape -- --screenshot x.png`.
-
-use std::path::PathBuf;
 
 use bevy::pbr::{DistanceFog, FogFalloff};
 use bevy::prelude::*;
-use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
-use bevy::window::WindowResolution;
 use bevy_walkthrough::prelude::*;
 use bevy_walkthrough::texturing::textures::sun_direction;
+
+#[path = "support/shot.rs"]
+mod shot;
+use shot::ShotOptions;
 
 /// Where the camera looks: across the pond towards the far hills.
 const TARGET: Vec3 = Vec3::new(3.0, -0.2, -2.5);
 
-#[derive(Resource, Debug, Clone)]
-struct Options {
-    screenshot: Option<PathBuf>,
-    frames: u32,
-    seed: u64,
-}
-
-fn options() -> Result<Options, String> {
-    let mut out = Options {
-        screenshot: None,
-        frames: 120,
-        seed: 1,
-    };
-    let mut args = std::env::args().skip(1);
-    while let Some(arg) = args.next() {
-        let mut value = |name: &str| args.next().ok_or(format!("{name} needs a value"));
-        match arg.as_str() {
-            "--screenshot" => out.screenshot = Some(PathBuf::from(value("--screenshot")?)),
-            "--frames" => {
-                out.frames = value("--frames")?
-                    .parse()
-                    .map_err(|e| format!("--frames: {e}"))?
-            }
-            "--seed" => {
-                out.seed = value("--seed")?
-                    .parse()
-                    .map_err(|e| format!("--seed: {e}"))?
-            }
-            other => return Err(format!("unknown argument {other}")),
-        }
-    }
-    Ok(out)
-}
-
 fn main() {
-    let options = match options() {
-        Ok(o) => o,
-        Err(e) => {
-            eprintln!("{e}\nusage: landscape [--screenshot FILE.png [--frames N]] [--seed S]");
-            std::process::exit(2);
-        }
-    };
+    let options = ShotOptions::or_exit(120, "landscape");
     let shooting = options.screenshot.is_some();
-    let window = Window {
-        title: "bevy_walkthrough: procedural landscape (paper Fig. 5)".into(),
-        resolution: if shooting {
-            WindowResolution::new(960, 540).with_scale_factor_override(1.0)
-        } else {
-            WindowResolution::new(1280, 720)
-        },
-        ..default()
-    };
+    let window = options.window("bevy_walkthrough: procedural landscape (paper Fig. 5)");
     let mut app = App::new();
     app.add_plugins((
         DefaultPlugins.set(WindowPlugin {
@@ -95,7 +48,7 @@ fn main() {
     app.run();
 }
 
-fn setup(mut commands: Commands, options: Res<Options>) {
+fn setup(mut commands: Commands, options: Res<ShotOptions>) {
     commands.spawn(Landscape {
         seed: options.seed,
         sun: true,
@@ -131,32 +84,11 @@ fn orbit(time: Res<Time>, mut cameras: Query<&mut Transform, With<Camera3d>>) {
 }
 
 /// Captures the window after the requested number of frames, then exits.
-fn take_screenshot(mut commands: Commands, options: Res<Options>, mut frame: Local<u32>) {
+fn take_screenshot(mut commands: Commands, options: Res<ShotOptions>, mut frame: Local<u32>) {
     *frame += 1;
-    if *frame != options.frames {
-        return;
+    if *frame == options.frames
+        && let Some(path) = options.screenshot.clone()
+    {
+        shot::save_and_exit(&mut commands, path);
     }
-    let Some(path) = options.screenshot.clone() else {
-        return;
-    };
-    commands.spawn(Screenshot::primary_window()).observe(
-        move |shot: On<ScreenshotCaptured>, mut exit: MessageWriter<AppExit>| {
-            let saved = shot
-                .image
-                .clone()
-                .try_into_dynamic()
-                .map_err(|e| e.to_string())
-                .and_then(|img| img.to_rgb8().save(&path).map_err(|e| e.to_string()));
-            match saved {
-                Ok(()) => {
-                    println!("saved {}", path.display());
-                    exit.write(AppExit::Success);
-                }
-                Err(e) => {
-                    eprintln!("cannot save {}: {e}", path.display());
-                    exit.write(AppExit::error());
-                }
-            }
-        },
-    );
 }

@@ -16,16 +16,17 @@
 //! uniform (exit code 1 if it is) and exits. Under CI it runs in Xvfb with Mesa's lavapipe.
 
 use std::f32::consts::PI;
-use std::path::PathBuf;
 
 use bevy::mesh::skinning::SkinnedMesh;
 use bevy::pbr::{DistanceFog, FogFalloff};
 use bevy::prelude::*;
-use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
-use bevy::window::WindowResolution;
 use bevy_walkthrough::lod::LodMember;
 use bevy_walkthrough::prelude::*;
 use bevy_walkthrough::rig::{BoneProxy, CharacterMotions};
+
+#[path = "support/shot.rs"]
+mod shot;
+use shot::ShotOptions;
 
 /// The motion-capture clip the prototype plays (CMU 01_01, see assets/README.md).
 const MOCAP: &str = "mocap/cmu_01_01_jumps.bvh";
@@ -40,57 +41,9 @@ const FOX_ROUTE: [Vec2; 4] = [
     Vec2::new(-6.0, -9.0),
 ];
 
-#[derive(Resource, Debug, Clone)]
-struct Options {
-    screenshot: Option<PathBuf>,
-    frames: u32,
-    seed: u64,
-}
-
-fn options() -> Result<Options, String> {
-    let mut out = Options {
-        screenshot: None,
-        frames: 60,
-        seed: 1,
-    };
-    let mut args = std::env::args().skip(1);
-    while let Some(arg) = args.next() {
-        let mut value = |name: &str| args.next().ok_or(format!("{name} needs a value"));
-        match arg.as_str() {
-            "--screenshot" => out.screenshot = Some(PathBuf::from(value("--screenshot")?)),
-            "--frames" => {
-                out.frames = value("--frames")?
-                    .parse()
-                    .map_err(|e| format!("--frames: {e}"))?
-            }
-            "--seed" => {
-                out.seed = value("--seed")?
-                    .parse()
-                    .map_err(|e| format!("--seed: {e}"))?
-            }
-            other => return Err(format!("unknown argument {other}")),
-        }
-    }
-    Ok(out)
-}
-
 fn main() {
-    let options = match options() {
-        Ok(o) => o,
-        Err(e) => {
-            eprintln!("{e}\nusage: walkthrough [--screenshot FILE.png [--frames N]] [--seed S]");
-            std::process::exit(2);
-        }
-    };
-    let window = Window {
-        title: "bevy_walkthrough".into(),
-        resolution: if options.screenshot.is_some() {
-            WindowResolution::new(960, 540).with_scale_factor_override(1.0)
-        } else {
-            WindowResolution::new(1280, 720)
-        },
-        ..default()
-    };
+    let options = ShotOptions::or_exit(60, "walkthrough");
+    let window = options.window("bevy_walkthrough");
     let shooting = options.screenshot.is_some();
     let mut app = App::new();
     app.add_plugins((
@@ -125,7 +78,7 @@ struct Fox;
 #[derive(Component)]
 struct Performer;
 
-fn setup(mut commands: Commands, options: Res<Options>) {
+fn setup(mut commands: Commands, options: Res<ShotOptions>) {
     commands.spawn((
         Name::new("Meadow"),
         Landscape {
@@ -314,7 +267,7 @@ fn start_clip(
 /// the window and exits (with an error if the picture is uniform).
 fn take_screenshot(
     mut commands: Commands,
-    options: Res<Options>,
+    options: Res<ShotOptions>,
     stats: Res<LodStats>,
     rigs: Query<(), With<Rig>>,
     ready_scenes: Query<(), With<Placed>>,
@@ -328,51 +281,7 @@ fn take_screenshot(
     if *frames_ready != options.frames {
         return;
     }
-    let Some(path) = options.screenshot.clone() else {
-        return;
-    };
-    commands.spawn(Screenshot::primary_window()).observe(
-        move |shot: On<ScreenshotCaptured>, mut exit: MessageWriter<AppExit>| {
-            let image = match shot.image.clone().try_into_dynamic() {
-                Ok(image) => image.to_rgb8(),
-                Err(e) => {
-                    eprintln!("cannot read the screenshot: {e}");
-                    exit.write(AppExit::error());
-                    return;
-                }
-            };
-            let spread = luma_spread(&image);
-            let saved = image.save(&path).map_err(|e| e.to_string());
-            println!(
-                "{{\"screenshot\": {:?}, \"width\": {}, \"height\": {}, \"luma_stddev\": {spread:.2}, \"saved\": {}}}",
-                path.display().to_string(),
-                image.width(),
-                image.height(),
-                saved.is_ok()
-            );
-            let uniform = spread < 4.0;
-            if let Err(e) = &saved {
-                eprintln!("cannot save {}: {e}", path.display());
-            }
-            if uniform {
-                eprintln!("the screenshot is blank or uniform");
-            }
-            exit.write(if saved.is_ok() && !uniform {
-                AppExit::Success
-            } else {
-                AppExit::error()
-            });
-        },
-    );
-}
-
-/// Standard deviation of the luma (0–255) of an image: near 0 for a blank or uniform one.
-fn luma_spread(image: &image::RgbImage) -> f64 {
-    let luma: Vec<f64> = image
-        .pixels()
-        .map(|p| 0.299 * f64::from(p[0]) + 0.587 * f64::from(p[1]) + 0.114 * f64::from(p[2]))
-        .collect();
-    let n = luma.len().max(1) as f64;
-    let mean = luma.iter().sum::<f64>() / n;
-    (luma.iter().map(|l| (l - mean).powi(2)).sum::<f64>() / n).sqrt()
+    if let Some(path) = options.screenshot.clone() {
+        shot::save_and_exit(&mut commands, path);
+    }
 }
