@@ -263,34 +263,53 @@ impl Collapser<'_> {
             };
             fan.push(FanTriangle { ids, old, new });
         }
-        let to_new = |p: Vec3| {
-            fan.iter()
-                .filter_map(|t| t.new)
-                .map(|t| point_triangle_distance2(p, t))
-                .fold(f32::INFINITY, f32::min)
-                .sqrt()
-        };
+        let to_new =
+            |p: Vec3, off: f32, beat: f32| nearest(p, fan.iter().filter_map(|t| t.new), off, beat);
         let (br, bk) = (self.bound[r as usize], self.bound[k as usize]);
         let carried = br.max(bk);
-        let mut out = (br + to_new(pr)).max(if k_moves { bk + to_new(pk) } else { bk });
+        let mut out = br + to_new(pr, br, f32::NEG_INFINITY);
+        out = out.max(if k_moves {
+            bk + to_new(pk, bk, out)
+        } else {
+            bk
+        });
         for t in &fan {
             let Some(new) = t.new else { continue };
             let centroid = (new[0] + new[1] + new[2]) / 3.0;
-            let near = fan
-                .iter()
-                .filter(|o| {
-                    t.ids
-                        .iter()
-                        .any(|&p| p != k && p != r && o.ids.contains(&p))
-                })
-                .map(|o| point_triangle_distance2(centroid, o.old))
-                .fold(f32::INFINITY, f32::min)
-                .sqrt();
+            // The corners of `t` other than the collapsed edge's ends.
+            let [a, b, c] = t.ids.map(|p| if p == k || p == r { u32::MAX } else { p });
+            let near = nearest(
+                centroid,
+                fan.iter()
+                    .filter(|o| {
+                        o.ids
+                            .iter()
+                            .any(|&p| p != u32::MAX && (p == a || p == b || p == c))
+                    })
+                    .map(|o| o.old),
+                carried,
+                out,
+            );
             out = out.max(near + carried);
         }
         self.s.fan = fan;
         if out.is_finite() { out } else { carried }
     }
+}
+
+/// The distance from `p` to the nearest of `tris`, or, once `off` plus the distance so far is
+/// known not to exceed `beat`, that distance so far: either way `beat.max(off + result)` is
+/// what the full minimum gives, and the remaining triangles are skipped.
+#[inline]
+fn nearest(p: Vec3, tris: impl Iterator<Item = [Vec3; 3]>, off: f32, beat: f32) -> f32 {
+    let mut m = f32::INFINITY;
+    for t in tris {
+        m = m.min(point_triangle_distance2(p, t));
+        if off + m.sqrt() <= beat {
+            break;
+        }
+    }
+    m.sqrt()
 }
 
 /// A triangle around a collapse: its points, corners before, and corners after (`None` when
