@@ -299,16 +299,19 @@ impl<'a> Collapser<'a> {
     /// Queues every edge once: half-edge `4t + i` stands for its edge when it has no twin or
     /// comes before its twin.
     fn seed_edges(&mut self, twins: &[u32]) {
-        for t in 0..self.m.corners.tris.len() {
+        let tris = self.m.corners.tris.len();
+        let mut batch = Vec::with_capacity(3 * tris / 2 + 16);
+        for t in 0..tris {
             let v = self.m.corners.tris[t];
             for i in 0..3 {
                 let h = 4 * t + i;
                 let tw = twins.get(h).copied().unwrap_or(NO_TWIN);
                 if tw == NO_TWIN || h < tw as usize {
-                    self.queue(v[i], v[NEXT[i]]);
+                    batch.extend(self.entry(v[i], v[NEXT[i]]));
                 }
             }
         }
+        self.heap.extend_sized(&batch);
     }
 
     /// Queues every edge once by walking each point's corners (after collapses, when the
@@ -333,15 +336,21 @@ impl<'a> Collapser<'a> {
     /// Evaluates edge `u`–`v` and queues its best collapse, if it has one.
     #[inline]
     fn queue(&mut self, u: u32, v: u32) {
-        if let Some((cost, keep, remove)) = self.evaluate(u, v) {
-            let e = Entry {
-                key: Entry::key_of_f32(cost),
-                keep,
-                remove,
-                stamp: self.stamps(keep, remove),
-            };
+        if let Some(e) = self.entry(u, v) {
             self.heap.push(e);
         }
+    }
+
+    /// The queue entry of edge `u`–`v`'s best collapse, if it has one.
+    #[inline]
+    fn entry(&self, u: u32, v: u32) -> Option<Entry> {
+        let (cost, keep, remove) = self.evaluate(u, v)?;
+        Some(Entry {
+            key: Entry::key_of_f32(cost),
+            keep,
+            remove,
+            stamp: self.stamps(keep, remove),
+        })
     }
 
     /// Both points' stamps, 16 and 15 bits (the top bit is [`CORRECTED`]).

@@ -130,6 +130,23 @@ impl Heap {
         self.len == 0
     }
 
+    /// Adds `items` in order, as many [`Heap::push`]es would, with every bin sized once
+    /// beforehand (no bin grows while a large batch, such as the seeding, goes in).
+    pub fn extend_sized(&mut self, items: &[Entry]) {
+        let mut count = vec![0u32; BINS];
+        for e in items {
+            count[bin(e.key).max(self.current)] += 1;
+        }
+        for (b, &n) in self.bins.iter_mut().zip(&count) {
+            if n > 0 {
+                b.reserve(n as usize);
+            }
+        }
+        for &e in items {
+            self.push(e);
+        }
+    }
+
     /// Adds an entry.
     #[inline]
     pub fn push(&mut self, e: Entry) {

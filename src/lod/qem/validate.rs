@@ -278,15 +278,19 @@ impl Collapser<'_> {
             let centroid = (new[0] + new[1] + new[2]) / 3.0;
             // The corners of `t` other than the collapsed edge's ends.
             let [a, b, c] = t.ids.map(|p| if p == k || p == r { u32::MAX } else { p });
+            // `t` itself before the move comes first: it is the likeliest to settle the
+            // search at once (the minimum does not depend on the order).
             let near = nearest(
                 centroid,
-                fan.iter()
-                    .filter(|o| {
-                        o.ids
-                            .iter()
-                            .any(|&p| p != u32::MAX && (p == a || p == b || p == c))
-                    })
-                    .map(|o| o.old),
+                std::iter::once(t.old).chain(
+                    fan.iter()
+                        .filter(|o| {
+                            o.ids
+                                .iter()
+                                .any(|&p| p != u32::MAX && (p == a || p == b || p == c))
+                        })
+                        .map(|o| o.old),
+                ),
                 carried,
                 out,
             );
