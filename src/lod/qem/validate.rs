@@ -267,7 +267,10 @@ impl Collapser<'_> {
             |p: Vec3, off: f32, beat: f32| nearest(p, fan.iter().filter_map(|t| t.new), off, beat);
         let (br, bk) = (self.bound[r as usize], self.bound[k as usize]);
         let carried = br.max(bk);
-        let mut out = br + to_new(pr, br, f32::NEG_INFINITY);
+        // Every term below is at least `carried` (each new triangle's centroid term is), so
+        // starting from it changes no result and lets the first search stop early too.
+        let mut out = carried;
+        out = out.max(br + to_new(pr, br, out));
         out = out.max(if k_moves {
             bk + to_new(pk, bk, out)
         } else {
