@@ -7,8 +7,8 @@
 //! cargo run --release --example bench_frame [-- --frames N --lod N --agents N]
 //! ```
 //!
-//! The schedules run single-threaded so each set's time is its own: a stamp system runs
-//! just before and just after each set. Agents get a new random target on arrival (fixed
+//! The schedules run single-threaded and the timed sets are chained, each between two stamp
+//! systems, so each set's time is its own. Agents get a new random target on arrival (fixed
 //! seed), so planning and re-planning stay in the measured frames. Measurement starts once
 //! every LOD chain is built and the nav map is ready.
 
@@ -71,31 +71,39 @@ struct Timings {
     frames: BTreeMap<&'static str, Vec<f64>>,
 }
 
-/// Adds stamps around `set` in `schedule`, accounted under `name`.
-fn time_set(
+/// Runs `sets` of `schedule` one after the other, each between two stamps, and accounts the
+/// time between the stamps around a set under its name. Chained, nothing else can run inside
+/// a window, so the windows never overlap and their sum never exceeds the frame.
+fn time_chain(
     app: &mut App,
     schedule: impl ScheduleLabel + Clone,
-    set: impl SystemSet,
-    name: &'static str,
+    sets: &[(&'static str, InternedSystemSet)],
 ) {
-    let set: InternedSystemSet = set.intern();
-    app.add_systems(
-        schedule.clone(),
-        (move |mut t: ResMut<Timings>| {
-            t.started.insert(name, Instant::now());
-        })
-        .before(set),
-    )
-    .add_systems(
-        schedule,
-        (move |mut t: ResMut<Timings>| {
-            if let Some(start) = t.started.remove(name) {
-                *t.this_frame.entry(name).or_default() += start.elapsed();
+    let stamp = |name: &'static str, closes: bool| {
+        move |mut t: ResMut<Timings>| {
+            let now = Instant::now();
+            if closes {
+                if let Some(start) = t.started.remove(name) {
+                    *t.this_frame.entry(name).or_default() += now - start;
+                }
+            } else {
+                t.started.insert(name, now);
             }
-        })
-        .after(set),
-    );
+        }
+    };
+    for (i, &(name, set)) in sets.iter().enumerate() {
+        app.add_systems(schedule.clone(), stamp(name, false).in_set(Stamp(i, 0)))
+            .add_systems(schedule.clone(), stamp(name, true).in_set(Stamp(i, 1)))
+            .configure_sets(schedule.clone(), (Stamp(i, 0), set, Stamp(i, 1)).chain());
+        if i > 0 {
+            app.configure_sets(schedule.clone(), Stamp(i - 1, 1).before(Stamp(i, 0)));
+        }
+    }
 }
+
+/// The stamps before (`0`) and after (`1`) the `n`-th timed set.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+struct Stamp(usize, u8);
 
 fn main() {
     let options = match options() {
@@ -130,17 +138,23 @@ fn main() {
             s.set_executor(SingleThreadedExecutor::new());
         });
     }
-    time_set(&mut app, Update, RoamSystems::Map, "roam");
-    time_set(&mut app, Update, RoamSystems::Input, "roam");
-    time_set(&mut app, Update, RoamSystems::Plan, "roam");
-    time_set(&mut app, Update, RoamSystems::Move, "roam");
-    time_set(&mut app, Update, LodSystems::Generate, "lod");
-    time_set(&mut app, Update, RigSystems::Prepare, "rig");
-    time_set(&mut app, PostUpdate, RigSystems::Check, "rig");
-    time_set(&mut app, Update, WalkSystems, "walk");
-    time_set(&mut app, Update, TexturingSystems::Spawn, "texturing");
-    time_set(&mut app, Update, TexturingSystems::Animate, "texturing");
-    time_set(&mut app, PostUpdate, SceneSystems::Place, "scene");
+    let update = [
+        ("texturing", TexturingSystems::Spawn.intern()),
+        ("texturing", TexturingSystems::Animate.intern()),
+        ("lod", LodSystems::Generate.intern()),
+        ("rig", RigSystems::Prepare.intern()),
+        ("roam", RoamSystems::Map.intern()),
+        ("roam", RoamSystems::Input.intern()),
+        ("roam", RoamSystems::Plan.intern()),
+        ("roam", RoamSystems::Move.intern()),
+        ("walk", WalkSystems.intern()),
+    ];
+    time_chain(&mut app, Update, &update);
+    let post_update = [
+        ("scene", SceneSystems::Place.intern()),
+        ("rig", RigSystems::Check.intern()),
+    ];
+    time_chain(&mut app, PostUpdate, &post_update);
     app.finish();
     app.cleanup();
     populate(&mut app, &options);
@@ -151,6 +165,7 @@ fn main() {
             std::process::exit(1);
         }
         app.update();
+        collect(app.world_mut()); // drops the set times of setup frames
     }
     let setup_s = setup.elapsed().as_secs_f64();
     app.world_mut().resource_mut::<Timings>().measuring = true;
@@ -239,10 +254,10 @@ fn walk_on(arrived: On<Arrived>, mut agents: Query<&mut Roam>, mut rng: Local<Op
 /// Moves this frame's set times into the measured series.
 fn collect(world: &mut World) {
     let mut t = world.resource_mut::<Timings>();
+    let frame = std::mem::take(&mut t.this_frame);
     if !t.measuring {
         return;
     }
-    let frame = std::mem::take(&mut t.this_frame);
     for name in ["roam", "lod", "rig", "walk", "texturing", "scene"] {
         let ms = frame.get(name).map_or(0.0, |d| d.as_secs_f64() * 1e3);
         t.frames.entry(name).or_default().push(ms);
