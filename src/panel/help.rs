@@ -38,25 +38,26 @@ impl Default for HelpSettings {
 /// use bevy_walkthrough::panel::help_lines;
 /// use bevy_walkthrough::walk::WalkSettings;
 /// let lines = help_lines(&WalkSettings::default());
-/// assert!(lines.iter().any(|(keys, _)| keys.contains("KeyW")));
+/// assert_eq!(lines[0].0, "W A S D");
 /// ```
 pub fn help_lines(settings: &WalkSettings) -> Vec<(String, &'static str)> {
-    let keys = format!(
-        "{:?} {:?} {:?} {:?}",
-        settings.forward, settings.left, settings.back, settings.right
-    );
+    let keys = [
+        settings.forward,
+        settings.left,
+        settings.back,
+        settings.right,
+    ]
+    .map(key_name)
+    .join(" ");
     vec![
         (keys, "walk (first person) / pan (orbit)"),
-        (format!("{:?}", settings.sprint), "hold to walk faster"),
+        (key_name(settings.sprint), "hold to walk faster"),
         (
             format!("{:?} drag", settings.look_button),
             "look around / orbit",
         ),
         ("Wheel".into(), "zoom (orbit view)"),
-        (
-            format!("{:?}", settings.toggle_view),
-            "first-person ↔ orbit view",
-        ),
+        (key_name(settings.toggle_view), "first-person ↔ orbit view"),
         (
             "Left click ground".into(),
             "roam there along the planned path",
@@ -64,6 +65,12 @@ pub fn help_lines(settings: &WalkSettings) -> Vec<(String, &'static str)> {
         ("Left drag a bone".into(), "repose the character"),
         ("F1".into(), "hide / show this help and the panel"),
     ]
+}
+
+/// A key as printed on it: `KeyW` is "W", `ShiftLeft` stays "ShiftLeft".
+fn key_name(key: KeyCode) -> String {
+    let name = format!("{key:?}");
+    name.strip_prefix("Key").unwrap_or(&name).to_owned()
 }
 
 /// Toggles the help and the panel window with the help key.
