@@ -32,6 +32,7 @@
 
 use glam::{Quat, Vec3};
 
+use super::prototype::JOINT_NAMES;
 use super::skeleton::{Pose, PoseClip, Skeleton};
 
 /// A family of joint names.
@@ -91,46 +92,7 @@ const COLLAR: &[(&str, &str)] = &[
 ];
 
 /// The canonical (CMU) joint names, as the prototype uses them.
-pub const CANONICAL: &[&str] = &[
-    "Hips",
-    "LHipJoint",
-    "LeftUpLeg",
-    "LeftLeg",
-    "LeftFoot",
-    "LeftToeBase",
-    "LeftToeBase_End",
-    "RHipJoint",
-    "RightUpLeg",
-    "RightLeg",
-    "RightFoot",
-    "RightToeBase",
-    "RightToeBase_End",
-    "LowerBack",
-    "Spine",
-    "Spine1",
-    "Neck",
-    "Neck1",
-    "Head",
-    "Head_End",
-    "LeftShoulder",
-    "LeftArm",
-    "LeftForeArm",
-    "LeftHand",
-    "LeftFingerBase",
-    "LFingers",
-    "LFingers_End",
-    "LThumb",
-    "LThumb_End",
-    "RightShoulder",
-    "RightArm",
-    "RightForeArm",
-    "RightHand",
-    "RightFingerBase",
-    "RFingers",
-    "RFingers_End",
-    "RThumb",
-    "RThumb_End",
-];
+pub const CANONICAL: &[&str] = &JOINT_NAMES;
 
 /// A name without a namespace prefix such as `mixamorig:` or `Armature|`.
 fn strip_prefix(name: &str) -> &str {

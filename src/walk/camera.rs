@@ -16,7 +16,7 @@ use bevy::ecs::system::SystemParam;
 use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll, MouseScrollUnit};
 use bevy::prelude::*;
 
-use super::steer::{Look, MoveKeys, Orbit, slide, wish_direction};
+use super::steer::{Look, MoveKeys, Orbit, slide, wish_direction, wrap_angle};
 use bevy_egui::input::EguiWantsInput;
 
 use crate::panel::{panel_owns_keyboard, panel_owns_pointer};
@@ -257,9 +257,7 @@ pub fn steer_first_person(
 
 /// Eases the head's yaw towards the yaw of `rotation` (which the roam set to face its way).
 fn face_the_way_roamed(look: &mut Look, rotation: Quat, amount: f32) {
-    let target = Look::from_rotation(rotation).yaw;
-    let mut delta = target - look.yaw;
-    delta = (delta + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU) - std::f32::consts::PI;
+    let delta = wrap_angle(Look::from_rotation(rotation).yaw - look.yaw);
     look.yaw += delta * amount.clamp(0.0, 1.0);
 }
 

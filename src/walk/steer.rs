@@ -75,7 +75,12 @@ impl Look {
 }
 
 /// `angle` brought into (−π, π].
-fn wrap_angle(angle: f32) -> f32 {
+///
+/// ```
+/// use bevy_walkthrough::walk::steer::wrap_angle;
+/// assert!((wrap_angle(3.0 * std::f32::consts::PI) - std::f32::consts::PI).abs() < 1e-5);
+/// ```
+pub fn wrap_angle(angle: f32) -> f32 {
     use std::f32::consts::{PI, TAU};
     let wrapped = (angle + PI).rem_euclid(TAU) - PI;
     if wrapped <= -PI {

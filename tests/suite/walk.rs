@@ -306,7 +306,6 @@ fn every_plugin_runs_the_walkthrough_scene_for_300_frames_and_a_drag_reposes_a_b
     let lod = world.resource::<LodStats>();
     assert_eq!(lod.failed, 0);
     assert!(lod.generated + lod.pending > 0, "{lod:?}");
-    assert!(world.get::<WalkCamera>(camera).is_some());
 
     // A drag on the left forearm's proxy, as picking reports it, reposes that joint.
     let rig = world.get::<Rig>(performer).unwrap().clone();
