@@ -346,9 +346,6 @@ fn point_kind(
         let h = h as usize;
         let (out, inc) = (edge_kind[h], edge_kind[incoming(h)]);
         if out == EdgeKind::NonManifold || inc == EdgeKind::NonManifold {
-            if std::env::var_os("QEM_CX").is_some() {
-                eprintln!("cx nm");
-            }
             return VertexKind::Complex;
         }
         borders += usize::from(out == EdgeKind::Border);
@@ -358,13 +355,6 @@ fn point_kind(
         }
     }
     if borders > 2 || borders == 1 || fan_size(start, twins, corners.len()) != corners.len() {
-        if std::env::var_os("QEM_CX").is_some() {
-            eprintln!(
-                "cx b{borders} fan{} of {}",
-                fan_size(start, twins, corners.len()),
-                corners.len()
-            );
-        }
         return VertexKind::Complex;
     }
     let w = |h: usize| wedges[h >> 2][h & 3];
