@@ -15,12 +15,13 @@
 //!    border), must not remove a whole component or overshoot the target, must satisfy the
 //!    link condition (no non-manifold edge, no duplicate triangle), must map the removed
 //!    point's wedges onto the kept point's (seams stay closed), and no moved triangle may flip
-//!    or become degenerate. Then a local deviation bound is compared with the quadric cost; a
+//!    or become degenerate. Then the collapse's deviation from the input surface (measured
+//!    against the footprints of [`super::footprint`]) is compared with the quadric cost; a
 //!    collapse that would move the surface further than its quadric says goes back on the
 //!    queue at the larger cost.
 //! 4. **Collapse and re-cost** (`Collapser::perform`): the edge's triangles die, the removed
 //!    point's corners move to the kept point (one relink of the corner lists of
-//!    [`super::corners`]), the quadrics add, both stamps change, and each edge around the kept
+//!    [`super::corners`]), the quadrics and footprints merge, both stamps change, and each edge around the kept
 //!    point is evaluated once and queued. A rejected edge comes back this way when one of its
 //!    points changes; edges rejected because of a neighbour are retried by a fresh seed when
 //!    the queue runs dry short of the target.
@@ -43,16 +44,14 @@ use glam::Vec3;
 
 use super::attributes::WedgeAttributes;
 use super::corners::{Corners, DEAD, NEXT, PREV, slot_of, tri_of};
+use super::footprint::Footprint;
 use super::heap::{Entry, Heap};
 use super::quadric::LocalQuadric;
 use super::topology::{NO_TWIN, VertexKind};
 use super::validate::Scratch;
 use super::{Placement, StopReason};
 
-/// Stamp bit of an entry re-queued at its deviation bound (the bound is its key).
-pub const CORRECTED: u32 = 1 << 31;
-
-/// A collapse goes back on the queue when its squared deviation bound exceeds its key by more
+/// A collapse goes back on the queue when its squared deviation exceeds its key by more
 /// than this factor (about one queue bin, so rounding never re-queues).
 pub const REQUEUE_MARGIN: f32 = 1.02;
 
@@ -137,8 +136,8 @@ pub(super) struct Collapser<'a> {
     pub(super) live: usize,
     heap: Heap,
     stamp: Vec<u32>,
-    /// Deviation bound carried by each point (unit frame).
-    pub(super) bound: Vec<f32>,
+    /// The input surface each point stands for.
+    pub(super) footprint: Footprint,
     /// Each triangle's input normal (unnormalised), against which flips are judged.
     pub(super) normal0: Vec<Vec3>,
     pub(super) s: Scratch,
@@ -241,7 +240,10 @@ impl<'a> Collapser<'a> {
             live: m.corners.tris.len(),
             heap: Heap::default(),
             stamp: vec![0; n],
-            bound: vec![0.0; n],
+            footprint: Footprint::new(
+                &m.verts.iter().map(|v| v.pos).collect::<Vec<_>>(),
+                &m.corners.tris,
+            ),
             normal0,
             s: Scratch::new(n),
             error: 0.0,
@@ -279,7 +281,7 @@ impl<'a> Collapser<'a> {
                 }
                 break StopReason::NoCollapse;
             };
-            if self.stamps(e.keep, e.remove) != e.stamp & !CORRECTED {
+            if self.stamps(e.keep, e.remove) != e.stamp {
                 continue;
             }
             if e.key > limit {
@@ -353,10 +355,10 @@ impl<'a> Collapser<'a> {
         })
     }
 
-    /// Both points' stamps, 16 and 15 bits (the top bit is [`CORRECTED`]).
+    /// Both points' stamps, 16 bits each.
     #[inline]
     pub(super) fn stamps(&self, keep: u32, remove: u32) -> u32 {
-        (self.stamp[keep as usize] & 0xffff) | ((self.stamp[remove as usize] & 0x7fff) << 16)
+        (self.stamp[keep as usize] & 0xffff) | (self.stamp[remove as usize] << 16)
     }
 
     /// The cost and direction (kept point, removed point) of the best collapse of edge
@@ -424,11 +426,8 @@ impl<'a> Collapser<'a> {
         if !self.topology_ok(c.keep, c.remove) || !self.geometry_ok(c) {
             return;
         }
-        let bound = if popped.stamp & CORRECTED != 0 {
-            f32::from_bits(popped.key).sqrt()
-        } else {
-            self.deviation_bound(c)
-        };
+        // Measured afresh even for a re-queued entry: its neighbours may have moved since.
+        let bound = self.deviation(c);
         let need = bound * bound;
         if f64::from(bound) > self.goal.max_error {
             self.over_limit = true;
@@ -436,12 +435,10 @@ impl<'a> Collapser<'a> {
             // The surface would move further than the quadric says: queue it at that cost.
             let e = Entry {
                 key: Entry::key_of_f32(need),
-                stamp: self.stamps(c.keep, c.remove) | CORRECTED,
                 ..popped
             };
             self.heap.push(e);
         } else {
-            self.bound[c.keep as usize] = bound;
             self.error = self.error.max(f64::from(bound.max(c.cost.sqrt())));
             self.perform(c);
         }
@@ -490,7 +487,8 @@ impl<'a> Collapser<'a> {
         (self.s.ck, self.s.cr) = (ck, cr);
     }
 
-    /// Sums `r`'s quadric into `k`'s around `k`'s new position `pos`, and changes both stamps.
+    /// Sums `r`'s quadric and footprint into `k`'s around `k`'s new position `pos`, and changes
+    /// both stamps.
     fn merge_points(&mut self, k: u32, r: u32, pos: Vec3) {
         let removed = self.m.verts[r as usize];
         let kept = &mut self.m.verts[k as usize];
@@ -502,6 +500,7 @@ impl<'a> Collapser<'a> {
         kept.pos = pos;
         kept.area += removed.area;
         kept.border |= removed.border;
+        self.footprint.merge(k, r);
         self.stamp[k as usize] = self.stamp[k as usize].wrapping_add(1);
         self.stamp[r as usize] = self.stamp[r as usize].wrapping_add(1);
     }

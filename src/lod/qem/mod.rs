@@ -18,9 +18,9 @@
 //! 5. **Quadrics** ([`setup`]): area-weighted face planes, scaled per vertex by the curvature
 //!    weight, plus border, seam and (optionally) crease edge planes and a small regulariser.
 //! 6. **Collapse** ([`collapse`]): a monotone radix queue ([`heap`]) with lazy invalidation,
-//!    validity checks (link condition, flips, degenerate triangles, seams), a local deviation
-//!    bound that re-queues collapses which would move the surface further than their quadric
-//!    says, and re-costing of the kept point's edges; stop at the target triangle count or the
+//!    validity checks (link condition, flips, degenerate triangles, seams), the deviation from
+//!    the input surface each point stands for ([`footprint`]), which re-queues collapses that
+//!    would move the surface further than their quadric says, and re-costing of the kept point's edges; stop at the target triangle count or the
 //!    error limit.
 //! 7. **Output** ([`attributes::compact_output`]): live triangles over the wedges still used,
 //!    attributes interpolated where vertices moved, positions back in model units.
@@ -49,6 +49,7 @@ pub mod attributes;
 pub mod collapse;
 pub mod corners;
 pub mod curvature;
+pub mod footprint;
 pub mod heap;
 pub mod order;
 pub mod quadric;

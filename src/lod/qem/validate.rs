@@ -1,5 +1,5 @@
-//! Validity checks and the deviation bound of one collapse (paper III.F, step 5: "judge
-//! whether the edge can be folded").
+//! Validity checks and the deviation of one collapse (paper III.F, step 5: "judge whether the
+//! edge can be folded").
 //!
 //! Stages, cheapest first, each able to reject the collapse `r → k`:
 //! 1. **Edge** (`Collapser::topology_ok`): gather `r`'s corners and find the edge's
@@ -13,8 +13,8 @@
 //!    across the edge's triangles, so that seams slide along themselves and never tear.
 //! 4. **Geometry** (`flips`): every triangle that moves keeps its orientation within
 //!    [`FLIP_COS`], does not turn against its input normal and does not become degenerate.
-//! 5. **Deviation** (`Collapser::deviation_bound`): an estimate of how far the new fan lies
-//!    from the surface the two points already stand for.
+//! 5. **Deviation** (`Collapser::deviation`): how far the star the collapse leaves lies from
+//!    the input surface both points stand for, both ways ([`super::footprint`]).
 //!
 //! The scratch space ([`Scratch`]) is reused by every collapse; marks use epochs, so nothing is
 //! cleared between collapses.
@@ -52,7 +52,10 @@ pub(super) struct Scratch {
     epoch: u32,
     /// Wedge of the removed point → wedge of the kept point.
     pub(super) wmap: Vec<(u32, u32)>,
-    fan: Vec<FanTriangle>,
+    /// The star a collapse would leave: each triangle's corners after it...
+    star: Vec<[Vec3; 3]>,
+    /// ...and its points before it.
+    star_ids: Vec<[u32; 3]>,
 }
 
 impl Scratch {
@@ -66,7 +69,8 @@ impl Scratch {
             mark: vec![0; points],
             epoch: 0,
             wmap: Vec::new(),
-            fan: Vec::new(),
+            star: Vec::new(),
+            star_ids: Vec::new(),
         }
     }
 
@@ -232,100 +236,49 @@ impl Collapser<'_> {
         })
     }
 
-    /// An estimate of how far the collapsed surface can be from the original one: the
-    /// deviation the two points already carry plus how far the surface moves here, measured
-    /// both ways: the moved points' old positions to the new triangles, and each new
-    /// triangle's centroid to the old triangles that share one of its other corners (the
-    /// nearest old surface in practice, at a third of the cost of all of them). Only the
-    /// triangles that move are compared: in endpoint placement, the removed point's fan.
-    pub(super) fn deviation_bound(&mut self, c: &Candidate) -> f32 {
+    /// How far collapse `c` moves the surface from the input, measured both ways between the
+    /// footprints of both points and the star the collapse leaves (see [`super::footprint`]).
+    pub(super) fn deviation(&mut self, c: &Candidate) -> f32 {
         let (k, r) = (c.keep, c.remove);
-        let v = &self.m.verts;
-        let (pk, pr) = (v[k as usize].pos, v[r as usize].pos);
-        let k_moves = c.pos != pk;
-        let mut fan = std::mem::take(&mut self.s.fan);
-        fan.clear();
-        let moving: [&[u32]; 2] = [&self.s.cr, if k_moves { &self.s.ck } else { &[] }];
-        for &x in moving.iter().flat_map(|f| f.iter()) {
+        let k_moves = c.pos != self.m.verts[k as usize].pos;
+        let (mut star, mut corners) = (
+            std::mem::take(&mut self.s.star),
+            std::mem::take(&mut self.s.star_ids),
+        );
+        star.clear();
+        corners.clear();
+        // The removed point's triangles come first: they all move; the kept point's move only
+        // with it.
+        let mut moved = 0;
+        for (i, &x) in self.s.cr.iter().chain(&self.s.ck).enumerate() {
             let ids = self.m.corners.tris[tri_of(x)];
-            let old = ids.map(|i| v[i as usize].pos);
-            let dies = ids.contains(&k) && ids.contains(&r);
-            let new = if dies {
-                None
-            } else {
-                let mut t = old;
-                for (i, p) in ids.iter().zip(t.iter_mut()) {
-                    if *i == k || *i == r {
-                        *p = c.pos;
-                    }
+            if ids.contains(&k) && ids.contains(&r) {
+                continue;
+            }
+            let at = |p: u32| {
+                if p == k || p == r {
+                    c.pos
+                } else {
+                    self.m.verts[p as usize].pos
                 }
-                Some(t)
             };
-            fan.push(FanTriangle { ids, old, new });
+            star.push(ids.map(at));
+            corners.push(ids);
+            if i < self.s.cr.len() || k_moves {
+                moved += 1;
+            }
         }
-        let to_new =
-            |p: Vec3, off: f32, beat: f32| nearest(p, fan.iter().filter_map(|t| t.new), off, beat);
-        let (br, bk) = (self.bound[r as usize], self.bound[k as usize]);
-        let carried = br.max(bk);
-        // Every term below is at least `carried` (each new triangle's centroid term is), so
-        // starting from it changes no result and lets the first search stop early too.
-        let mut out = carried;
-        out = out.max(br + to_new(pr, br, out));
-        out = out.max(if k_moves {
-            bk + to_new(pk, bk, out)
-        } else {
-            bk
-        });
-        for t in &fan {
-            let Some(new) = t.new else { continue };
-            let centroid = (new[0] + new[1] + new[2]) / 3.0;
-            // The corners of `t` other than the collapsed edge's ends.
-            let [a, b, c] = t.ids.map(|p| if p == k || p == r { u32::MAX } else { p });
-            // `t` itself before the move comes first: it is the likeliest to settle the
-            // search at once (the minimum does not depend on the order).
-            let near = nearest(
-                centroid,
-                std::iter::once(t.old).chain(
-                    fan.iter()
-                        .filter(|o| {
-                            o.ids
-                                .iter()
-                                .any(|&p| p != u32::MAX && (p == a || p == b || p == c))
-                        })
-                        .map(|o| o.old),
-                ),
-                carried,
-                out,
-            );
-            out = out.max(near + carried);
+        let fp = &self.footprint;
+        let mut worst = fp.input_to_star(&[r, k], &star, 0.0);
+        for (t, ids) in star.iter().zip(&corners).take(moved) {
+            let centroid = (t[0] + t[1] + t[2]) / 3.0;
+            let owners = ids.map(|p| if p == r { k } else { p });
+            worst =
+                worst.max(fp.star_to_input(centroid, &[r, owners[0], owners[1], owners[2]], worst));
         }
-        self.s.fan = fan;
-        if out.is_finite() { out } else { carried }
+        (self.s.star, self.s.star_ids) = (star, corners);
+        if worst.is_finite() { worst } else { 0.0 }
     }
-}
-
-/// The distance from `p` to the nearest of `tris`, or, once `off` plus the distance so far is
-/// known not to exceed `beat`, that distance so far: either way `beat.max(off + result)` is
-/// what the full minimum gives, and the remaining triangles are skipped.
-#[inline]
-fn nearest(p: Vec3, tris: impl Iterator<Item = [Vec3; 3]>, off: f32, beat: f32) -> f32 {
-    let mut m = f32::INFINITY;
-    for t in tris {
-        m = m.min(point_triangle_distance2(p, t));
-        if off + m.sqrt() <= beat {
-            break;
-        }
-    }
-    m.sqrt()
-}
-
-/// A triangle around a collapse: its points, corners before, and corners after (`None` when
-/// the collapse removes it).
-#[derive(Debug, Clone, Copy)]
-pub(super) struct FanTriangle {
-    ids: [u32; 3],
-    old: [Vec3; 3],
-    new: Option<[Vec3; 3]>,
 }
 
 /// Whether the edges `k`–`x` and `r`–`x` each have one triangle (among the corners `ck` of
@@ -378,47 +331,6 @@ pub fn bad_move(a: Vec3, b: Vec3, old: Vec3, new: Vec3, first: Vec3) -> bool {
     d <= 0.0 || d * d <= FLIP_COS * FLIP_COS * l0 * l1 || n1.dot(first) < 0.0
 }
 
-/// Squared distance from `p` to the triangle `t` (Ericson, Real-Time Collision Detection
-/// 5.1.5).
-pub fn point_triangle_distance2(p: Vec3, t: [Vec3; 3]) -> f32 {
-    let [a, b, c] = t;
-    let (ab, ac, ap) = (b - a, c - a, p - a);
-    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
-    if d1 <= 0.0 && d2 <= 0.0 {
-        return ap.length_squared();
-    }
-    let bp = p - b;
-    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
-    if d3 >= 0.0 && d4 <= d3 {
-        return bp.length_squared();
-    }
-    let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        return p.distance_squared(a + ab * (d1 / (d1 - d3)));
-    }
-    let cp = p - c;
-    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
-    if d6 >= 0.0 && d5 <= d6 {
-        return cp.length_squared();
-    }
-    let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        return p.distance_squared(a + ac * (d2 / (d2 - d6)));
-    }
-    let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        return p.distance_squared(b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))));
-    }
-    let sum = va + vb + vc;
-    if sum.abs() <= f32::MIN_POSITIVE {
-        return ap
-            .length_squared()
-            .min(bp.length_squared())
-            .min(cp.length_squared());
-    }
-    p.distance_squared(a + ab * (vb / sum) + ac * (vc / sum))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -434,13 +346,5 @@ mod tests {
             bad_move(a, b, old, Vec3::new(2.0, 0.0, 0.0), first),
             "degenerate"
         );
-    }
-
-    #[test]
-    fn point_triangle_distance_covers_regions() {
-        let t = [Vec3::ZERO, Vec3::X, Vec3::Y];
-        assert!((point_triangle_distance2(Vec3::new(0.2, 0.2, 3.0), t) - 9.0).abs() < 1e-5);
-        assert!((point_triangle_distance2(Vec3::new(-1.0, -1.0, 0.0), t) - 2.0).abs() < 1e-6);
-        assert!((point_triangle_distance2(Vec3::new(1.0, 1.0, 0.0), t) - 0.5).abs() < 1e-6);
     }
 }

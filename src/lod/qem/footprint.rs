@@ -1,0 +1,294 @@
+//! What each point stands for, and how far a collapse moves the surface from the input
+//! (paper III.F, step 5: "judge whether the edge can be folded").
+//!
+//! The quadric cost ranks collapses, but it measures distance to planes, not to the input
+//! surface: sliding a point along a curved or creased surface can cost little while the
+//! surface moves a lot. So every point keeps its *footprint*: the input points and input
+//! triangles that have merged into it. Both are linked lists ([`Lists`]) that join in O(1)
+//! when a collapse merges two points, so the footprints always partition the input.
+//!
+//! A candidate collapse is measured both ways against the *star* it would leave (the kept
+//! point's triangles after the collapse):
+//! 1. **Input to output** ([`Footprint::input_to_star`]): the input points and input triangle
+//!    centroids of both points, each to its nearest star triangle.
+//! 2. **Output to input** ([`Footprint::star_to_input`]): the centroid of each star triangle
+//!    that moved, to the nearest input triangle in the footprints of its corners.
+//!
+//! Both are distances to a subset of the other surface, so each is at least the true
+//! one-sided distance at those probes: they never undercount a deviation there. Searches stop
+//! as soon as a probe is known not to raise the running maximum, which keeps most probes to
+//! one or two triangle tests.
+
+use glam::Vec3;
+
+/// End of a list.
+const NO_ITEM: u32 = u32::MAX;
+
+/// Items grouped into one list per point; two lists join in O(1).
+///
+/// ```
+/// use bevy_walkthrough::lod::qem::footprint::Lists;
+/// // Items 0..4 start with points 0, 1, 1, 2.
+/// let mut l = Lists::new(3, [0, 1, 1, 2].into_iter());
+/// l.append(0, 1);
+/// assert_eq!(l.of(0).collect::<Vec<_>>(), [0, 1, 2]);
+/// assert_eq!(l.of(1).count(), 0);
+/// ```
+#[derive(Debug, Clone)]
+pub struct Lists {
+    next: Vec<u32>,
+    head: Vec<u32>,
+    tail: Vec<u32>,
+}
+
+impl Lists {
+    /// `points` lists, where item `i` starts in the list of point `owner[i]`.
+    pub fn new(points: usize, owner: impl Iterator<Item = u32>) -> Self {
+        let mut l = Self {
+            next: Vec::new(),
+            head: vec![NO_ITEM; points],
+            tail: vec![NO_ITEM; points],
+        };
+        for (i, p) in owner.enumerate() {
+            let (i, p) = (i as u32, p as usize);
+            l.next.push(NO_ITEM);
+            if l.head[p] == NO_ITEM {
+                l.head[p] = i;
+            } else {
+                l.next[l.tail[p] as usize] = i;
+            }
+            l.tail[p] = i;
+        }
+        l
+    }
+
+    /// Moves the items of point `from` to the end of point `to`'s list.
+    pub fn append(&mut self, to: u32, from: u32) {
+        let (to, from) = (to as usize, from as usize);
+        if to == from || self.head[from] == NO_ITEM {
+            return;
+        }
+        if self.head[to] == NO_ITEM {
+            self.head[to] = self.head[from];
+        } else {
+            self.next[self.tail[to] as usize] = self.head[from];
+        }
+        self.tail[to] = self.tail[from];
+        self.head[from] = NO_ITEM;
+    }
+
+    /// The items of point `p`, in the order they joined.
+    pub fn of(&self, p: u32) -> impl Iterator<Item = usize> + '_ {
+        let mut at = self.head[p as usize];
+        std::iter::from_fn(move || {
+            if at == NO_ITEM {
+                return None;
+            }
+            let item = at as usize;
+            at = self.next[item];
+            Some(item)
+        })
+    }
+}
+
+/// The input surface each point stands for.
+#[derive(Debug, Clone)]
+pub struct Footprint {
+    /// Input point positions.
+    points: Vec<Vec3>,
+    /// Input triangles.
+    faces: Vec<[Vec3; 3]>,
+    /// Centroids of `faces`.
+    centroids: Vec<Vec3>,
+    /// Input points per point.
+    point_lists: Lists,
+    /// Input triangles per point.
+    face_lists: Lists,
+}
+
+impl Footprint {
+    /// Every point stands for itself and for the input triangles it is the first corner of.
+    ///
+    /// ```
+    /// use bevy_walkthrough::lod::qem::footprint::Footprint;
+    /// use glam::Vec3;
+    /// let p = [Vec3::ZERO, Vec3::X, Vec3::Y];
+    /// let mut f = Footprint::new(&p, &[[0, 1, 2]]);
+    /// // Lifting the triangle by 0.5 moves the surface 0.5 away from the input both ways.
+    /// let star = [[p[0], p[1], p[2]].map(|q| q + Vec3::Z * 0.5)];
+    /// assert!((f.input_to_star(&[0, 1, 2], &star, 0.0) - 0.5).abs() < 1e-6);
+    /// let centroid = (star[0][0] + star[0][1] + star[0][2]) / 3.0;
+    /// assert!((f.star_to_input(centroid, &[0, 1, 2], 0.0) - 0.5).abs() < 1e-6);
+    /// f.merge(1, 0);
+    /// assert!(f.input_to_star(&[0], &star, 0.0) == 0.0, "point 0 stands for nothing now");
+    /// // Point 2 holds no input triangle: its input point stands in.
+    /// assert!((f.star_to_input(Vec3::new(0.0, 1.0, 2.0), &[2], 0.0) - 2.0).abs() < 1e-6);
+    /// ```
+    pub fn new(points: &[Vec3], tris: &[[u32; 3]]) -> Self {
+        let faces: Vec<[Vec3; 3]> = tris.iter().map(|t| t.map(|i| points[i as usize])).collect();
+        Self {
+            centroids: faces.iter().map(|t| (t[0] + t[1] + t[2]) / 3.0).collect(),
+            point_lists: Lists::new(points.len(), 0..points.len() as u32),
+            face_lists: Lists::new(points.len(), tris.iter().map(|t| t[0])),
+            points: points.to_vec(),
+            faces,
+        }
+    }
+
+    /// Merges point `remove`'s footprint into point `keep`'s.
+    pub fn merge(&mut self, keep: u32, remove: u32) {
+        self.point_lists.append(keep, remove);
+        self.face_lists.append(keep, remove);
+    }
+
+    /// The largest distance from the input points and input triangle centroids of `owners` to
+    /// the nearest of `star`, or `beat` if none is further.
+    pub fn input_to_star(&self, owners: &[u32], star: &[[Vec3; 3]], beat: f32) -> f32 {
+        let mut worst = beat;
+        for &p in owners {
+            let points = self.point_lists.of(p).map(|i| self.points[i]);
+            let centroids = self.face_lists.of(p).map(|f| self.centroids[f]);
+            for probe in points.chain(centroids) {
+                worst = worst.max(nearest(probe, star.iter().copied(), worst));
+            }
+        }
+        worst
+    }
+
+    /// The distance from `probe` to the nearest input triangle in the footprints of `owners`,
+    /// or a value of at most `beat` once one that near is found. When the owners hold no
+    /// triangle, the nearest of their input points stands in (further than the surface, never
+    /// nearer).
+    pub fn star_to_input(&self, probe: Vec3, owners: &[u32], beat: f32) -> f32 {
+        let faces = owners
+            .iter()
+            .flat_map(|&p| self.face_lists.of(p))
+            .map(|f| self.faces[f]);
+        let d = nearest(probe, faces, beat);
+        if d.is_finite() {
+            return d;
+        }
+        owners
+            .iter()
+            .flat_map(|&p| self.point_lists.of(p))
+            .map(|i| probe.distance(self.points[i]))
+            .fold(f32::INFINITY, f32::min)
+    }
+}
+
+/// The distance from `p` to the nearest of `tris` (infinite when there are none), or, once a
+/// triangle within `beat` is found, that triangle's distance: either way `beat.max(result)` is
+/// what the full minimum gives, and the remaining triangles are skipped.
+#[inline]
+fn nearest(p: Vec3, tris: impl Iterator<Item = [Vec3; 3]>, beat: f32) -> f32 {
+    let beat2 = beat * beat;
+    let mut m = f32::INFINITY;
+    for t in tris {
+        m = m.min(point_triangle_distance2(p, t));
+        if m <= beat2 {
+            break;
+        }
+    }
+    m.sqrt()
+}
+
+/// Squared distance from `p` to the triangle `t` (Ericson, Real-Time Collision Detection
+/// 5.1.5).
+///
+/// ```
+/// use bevy_walkthrough::lod::qem::footprint::point_triangle_distance2;
+/// use glam::Vec3;
+/// let t = [Vec3::ZERO, Vec3::X, Vec3::Y];
+/// assert!((point_triangle_distance2(Vec3::new(0.2, 0.2, 3.0), t) - 9.0).abs() < 1e-5);
+/// ```
+pub fn point_triangle_distance2(p: Vec3, t: [Vec3; 3]) -> f32 {
+    let [a, b, c] = t;
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return ap.length_squared();
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return bp.length_squared();
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return p.distance_squared(a + ab * (d1 / (d1 - d3)));
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return cp.length_squared();
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return p.distance_squared(a + ac * (d2 / (d2 - d6)));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        return p.distance_squared(b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))));
+    }
+    let sum = va + vb + vc;
+    if sum.abs() <= f32::MIN_POSITIVE {
+        return ap
+            .length_squared()
+            .min(bp.length_squared())
+            .min(cp.length_squared());
+    }
+    p.distance_squared(a + ab * (vb / sum) + ac * (vc / sum))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn point_triangle_distance_covers_regions() {
+        let t = [Vec3::ZERO, Vec3::X, Vec3::Y];
+        assert!((point_triangle_distance2(Vec3::new(0.2, 0.2, 3.0), t) - 9.0).abs() < 1e-5);
+        assert!((point_triangle_distance2(Vec3::new(-1.0, -1.0, 0.0), t) - 2.0).abs() < 1e-6);
+        assert!((point_triangle_distance2(Vec3::new(1.0, 1.0, 0.0), t) - 0.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn footprints_partition_the_input_through_merges() {
+        let points: Vec<Vec3> = (0..6).map(|i| Vec3::new(i as f32, 0.0, 0.0)).collect();
+        let tris = [[0, 1, 2], [2, 3, 4], [4, 5, 0], [1, 3, 5]];
+        let mut f = Footprint::new(&points, &tris);
+        for (keep, remove) in [(1, 0), (3, 2), (1, 3), (5, 4)] {
+            f.merge(keep, remove);
+        }
+        let mut owned: Vec<usize> = [1, 5].iter().flat_map(|&p| f.point_lists.of(p)).collect();
+        owned.sort_unstable();
+        assert_eq!(owned, [0, 1, 2, 3, 4, 5]);
+        let faces: usize = (0..6).map(|p| f.face_lists.of(p).count()).sum();
+        assert_eq!(faces, 4);
+        assert_eq!(f.point_lists.of(0).count(), 0);
+    }
+
+    #[test]
+    fn the_search_never_reports_less_than_the_true_deviation() {
+        // A tent: the input peaks at z = 1; the star flattens it to z = 0.
+        let points = [
+            Vec3::new(-1.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(0.0, 1.0, 1.0),
+            Vec3::new(0.0, -1.0, 1.0),
+        ];
+        let f = Footprint::new(&points, &[[0, 1, 2], [1, 0, 3]]);
+        let flat = [
+            [points[0], points[1], Vec3::new(0.0, 1.0, 0.0)],
+            [points[1], points[0], Vec3::new(0.0, -1.0, 0.0)],
+        ];
+        let d = f.input_to_star(&[0, 1, 2, 3], &flat, 0.0);
+        assert!(
+            (d - 1.0).abs() < 1e-6,
+            "the peaks are 1 above the flat star: {d}"
+        );
+        let back = f.star_to_input(Vec3::new(0.0, 0.5, 0.0), &[0, 1], 0.0);
+        let slope = 0.5 / 2f32.sqrt();
+        assert!((back - slope).abs() < 1e-5, "{back} vs {slope}");
+    }
+}
