@@ -158,7 +158,8 @@ fn class_of(v: &Vert) -> usize {
 
 /// Builds [`CAN_REMOVE`]: a border point only merges onto another border point; interior and
 /// boundary points merge onto anything, seam points onto seam, complex or locked points,
-/// complex points onto complex or locked ones, and locked points never.
+/// complex points onto anything but a seam point (the kept point turns complex: it inherits
+/// the non-manifold edges), and locked points never.
 const fn can_remove_table() -> [[bool; 10]; 10] {
     let kinds = [
         VertexKind::Interior,
@@ -176,7 +177,7 @@ const fn can_remove_table() -> [[bool; 10]; 10] {
             let onto_border = r & 1 == 0 || k & 1 == 1;
             let target_ok = match rk {
                 VertexKind::Locked => false,
-                VertexKind::Complex => matches!(kk, VertexKind::Locked | VertexKind::Complex),
+                VertexKind::Complex => !matches!(kk, VertexKind::Seam),
                 VertexKind::Seam => matches!(
                     kk,
                     VertexKind::Seam | VertexKind::Locked | VertexKind::Complex
@@ -477,9 +478,11 @@ impl<'a> Collapser<'a> {
         let pinch = self.s.shared_len == 2
             && self.m.verts[k as usize].border
             && self.m.verts[r as usize].border;
+        let complex = self.m.verts[r as usize].kind == VertexKind::Complex;
         self.merge_points(k, r, c.pos);
-        if pinch && self.m.verts[k as usize].kind != VertexKind::Locked {
-            // Two border points joined across the surface: the point now has two fans.
+        if (pinch || complex) && self.m.verts[k as usize].kind != VertexKind::Locked {
+            // Two border points joined across the surface (the point now has two fans), or a
+            // complex point's non-manifold edges passed on to it.
             self.m.verts[k as usize].kind = VertexKind::Complex;
         }
         self.collapses += 1;

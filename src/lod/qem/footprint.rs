@@ -145,11 +145,15 @@ impl Footprint {
     /// the nearest of `star`, or `beat` if none is further.
     pub fn input_to_star(&self, owners: &[u32], star: &[[Vec3; 3]], beat: f32) -> f32 {
         let mut worst = beat;
+        // Neighbouring probes tend to share their nearest triangle: try the last one first.
+        let mut last = 0;
         for &p in owners {
             let points = self.point_lists.of(p).map(|i| self.points[i]);
             let centroids = self.face_lists.of(p).map(|f| self.centroids[f]);
             for probe in points.chain(centroids) {
-                worst = worst.max(nearest(probe, star.iter().copied(), worst));
+                let (d, at) = nearest_from(probe, star, last, worst);
+                worst = worst.max(d);
+                last = at;
             }
         }
         worst
@@ -190,6 +194,30 @@ fn nearest(p: Vec3, tris: impl Iterator<Item = [Vec3; 3]>, beat: f32) -> f32 {
         }
     }
     m.sqrt()
+}
+
+/// Like [`nearest`] over `tris` starting at index `start` (and wrapping round); also returns
+/// the index of the triangle it stopped at.
+#[inline]
+fn nearest_from(p: Vec3, tris: &[[Vec3; 3]], start: usize, beat: f32) -> (f32, usize) {
+    let beat2 = beat * beat;
+    let (mut m, mut at) = (f32::INFINITY, start);
+    let n = tris.len();
+    for i in 0..n {
+        let j = if start + i < n {
+            start + i
+        } else {
+            start + i - n
+        };
+        let d = point_triangle_distance2(p, tris[j]);
+        if d < m {
+            (m, at) = (d, j);
+            if m <= beat2 {
+                break;
+            }
+        }
+    }
+    (m.sqrt(), at)
 }
 
 /// Squared distance from `p` to the triangle `t` (Ericson, Real-Time Collision Detection

@@ -452,3 +452,70 @@ fn materials_keep_their_borders() {
     assert!(out.mesh.triangle_materials.contains(&0) && out.mesh.triangle_materials.contains(&1));
     assert_valid(&out.mesh);
 }
+
+/// Edges (by position) used by more than two triangles.
+fn non_manifold_edges(mesh: &MeshData) -> usize {
+    let key = |i: u32| mesh.positions[i as usize].to_array().map(f32::to_bits);
+    let mut edges = std::collections::HashMap::new();
+    for t in mesh.indices.chunks_exact(3) {
+        for i in 0..3 {
+            let (a, b) = (key(t[i]), key(t[(i + 1) % 3]));
+            *edges
+                .entry(if a < b { (a, b) } else { (b, a) })
+                .or_insert(0) += 1;
+        }
+    }
+    edges.values().filter(|&&n| n > 2).count()
+}
+
+#[test]
+fn a_fin_on_a_plane_simplifies_without_new_non_manifold_edges() {
+    // A 9×9 floor with a wall of 8 × 3 quads standing on its middle row: the 8 floor edges
+    // under the wall have three triangles each, and their points are complex.
+    let mut mesh = grid(9, |_, _| 0.0);
+    let base = mesh.positions.len() as u32;
+    for z in 1..=3 {
+        for x in 0..9 {
+            mesh.positions.push(Vec3::new(x as f32, 4.0, z as f32));
+        }
+    }
+    let wall = |x: u32, z: u32| {
+        if z == 0 {
+            4 * 9 + x
+        } else {
+            base + (z - 1) * 9 + x
+        }
+    };
+    for z in 0..3 {
+        for x in 0..8 {
+            let (a, b, c, d) = (
+                wall(x, z),
+                wall(x + 1, z),
+                wall(x + 1, z + 1),
+                wall(x, z + 1),
+            );
+            mesh.indices.extend([a, b, c, a, c, d]);
+        }
+    }
+    assert_eq!(non_manifold_edges(&mesh), 8);
+    for o in both_placements() {
+        let out = simplify(
+            &mesh,
+            &SimplifyOptions {
+                target_triangles: 12,
+                ..o
+            },
+        )
+        .unwrap();
+        assert_valid(&out.mesh);
+        assert!(
+            non_manifold_edges(&out.mesh) <= 8,
+            "{:?}: {} non-manifold edges",
+            o.placement,
+            non_manifold_edges(&out.mesh)
+        );
+        assert_eq!(out.stop, StopReason::ReachedTarget, "{:?}", o.placement);
+        let top = out.mesh.positions.iter().map(|p| p.z).fold(0.0, f32::max);
+        assert_eq!(top, 3.0, "the wall keeps its height");
+    }
+}

@@ -99,7 +99,7 @@ pub enum VertexKind {
     /// only along seam edges, onto a seam point, keeping the target's position.
     Seam,
     /// Non-manifold (an edge with more than two triangles, inconsistent orientation, or several
-    /// fans): never removed; other points may collapse onto it.
+    /// fans): never moves; merges only at the kept end's position, which then turns complex.
     Complex,
     /// Locked by the options (a locked border or seam): never removed or moved.
     Locked,
