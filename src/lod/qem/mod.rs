@@ -283,8 +283,10 @@ pub struct Simplified {
     pub triangles: usize,
     /// Why it stopped.
     pub stop: StopReason,
-    /// Largest collapse error, in model units (quadric estimate: root mean squared distance
-    /// to the merged planes, not a measured Hausdorff distance; see `lod::metrics`).
+    /// Largest collapse error, in model units: the deviation of each performed collapse from
+    /// the input surface, measured at the footprint probes of [`footprint`] (input points and
+    /// triangle centroids, new triangle centroids), or its quadric error where that is larger.
+    /// Close to, but not, a full Hausdorff distance; see `lod::metrics` for that.
     pub error: f32,
     /// `error` divided by the bounding-box diagonal.
     pub relative_error: f32,
