@@ -4,7 +4,8 @@
 //!
 //! Stages, every frame in [`RoamSystems::Map`](super::RoamSystems::Map):
 //! 1. **Scan.** For each marked entity, the meshes on it and under it (`Mesh3d`, so scene
-//!    children spawned later count too) are listed with their mesh asset and world
+//!    children spawned later count too; generated LOD levels, `LodMember`, do not: they
+//!    repeat a mesh already listed) are listed with their mesh asset and world
 //!    transform (the `Transform`s up the hierarchy, so a mesh counts where it is in the
 //!    frame it is spawned or moved); a marked entity whose list changed has its triangles
 //!    read again (`TriangleList` meshes: world transform × positions, by the indices).
@@ -34,6 +35,7 @@ use super::agent::{Roam, RoamStats};
 use super::hierarchy::{Hierarchy, PlanMode};
 use super::navgrid::{NavGrid, NavGridSettings, Triangle};
 use super::plugin::RoamSettings;
+use crate::lod::LodMember;
 
 /// Marks walkable ground: this entity's mesh and every mesh under it.
 #[derive(Component, Debug, Default, Clone, Copy, PartialEq, Eq, Reflect)]
@@ -199,6 +201,8 @@ pub(super) struct Marked<'w, 's> {
     grounds: Query<'w, 's, Entity, With<RoamGround>>,
     obstacles: Query<'w, 's, Entity, With<RoamObstacle>>,
     nodes: Query<'w, 's, &'static Mesh3d>,
+    /// Generated LOD levels: simplified copies of a mesh already scanned.
+    lod_levels: Query<'w, 's, (), With<LodMember>>,
     children: Query<'w, 's, &'static Children>,
     transforms: Query<'w, 's, (&'static Transform, Option<&'static ChildOf>)>,
 }
@@ -300,7 +304,7 @@ fn refresh(
     changed
 }
 
-/// The meshes on and under `root` with their triangles in world space.
+/// The meshes on and under `root` (LOD levels aside) with their triangles in world space.
 fn scan(root: Entity, marked: &Marked) -> Source {
     let mut source = Source::default();
     let under = marked.children.iter_descendants(root);
@@ -308,6 +312,9 @@ fn scan(root: Entity, marked: &Marked) -> Source {
         let Ok(mesh) = marked.nodes.get(e) else {
             continue;
         };
+        if marked.lod_levels.contains(e) {
+            continue;
+        }
         let affine = marked.world(e);
         let loaded = marked.meshes.get(&mesh.0);
         let bits = affine.to_cols_array().map(f32::to_bits);

@@ -211,6 +211,7 @@ use bevy::picking::events::{Click, Pointer};
 use bevy::picking::pointer::{Location, PointerButton, PointerId};
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
+use bevy_walkthrough::lod::LodMember;
 use bevy_walkthrough::roam::{
     Arrived, ClickToRoam, NoPath, PathFound, PathNotFound, Roam, RoamGround, RoamMap, RoamObstacle,
     RoamPlugin, RoamStats,
@@ -560,4 +561,33 @@ fn clicking_the_ground_sends_click_to_roam_entities_there() {
         Some(point)
     );
     assert_eq!(app.world().get::<Roam>(bystander).unwrap().target, None);
+}
+
+#[test]
+fn generated_lod_levels_under_an_obstacle_are_not_scanned_again() {
+    let mut app = roam_app(false);
+    floor(&mut app);
+    let obstacle = wall(&mut app, 0.0, 0.0, 4.0);
+    let built = |w: &mut World| w.resource::<RoamStats>().map.full_builds == 1;
+    crate::app::run_until(&mut app, 3_000, built);
+    let blocked = app.world().resource::<RoamStats>().map.blocked;
+    // A LOD level is a child of the mesh it simplifies. This one is a second wall placed
+    // apart, so that it would block cells of its own if the map read it.
+    let cuboid = Mesh::from(Cuboid::new(0.5, 2.0, 4.0));
+    let handle = app.world_mut().resource_mut::<Assets<Mesh>>().add(cuboid);
+    app.world_mut().spawn((
+        Mesh3d(handle),
+        Transform::from_xyz(-6.0, 0.0, 6.0),
+        LodMember { level: 1 },
+        ChildOf(obstacle),
+    ));
+    for _ in 0..30 {
+        app.update();
+    }
+    let world = app.world();
+    let stats = &world.resource::<RoamStats>().map;
+    assert_eq!((stats.full_builds, stats.local_rebuilds), (1, 0));
+    assert_eq!(stats.blocked, blocked);
+    let layer = world.resource::<RoamMap>().layer_for(0.3).expect("a layer");
+    assert!(layer.is_free_at(Vec3::new(-6.0, 0.0, 6.0)));
 }
