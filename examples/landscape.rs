@@ -14,7 +14,6 @@
 //! X server:
 //! `xvfb-run -a -s "-screen 0 1280x720x24" cargo run --example landscape -- --screenshot x.png`.
 
-use bevy::pbr::{DistanceFog, FogFalloff};
 use bevy::prelude::*;
 use bevy_walkthrough::prelude::*;
 use bevy_walkthrough::texturing::textures::sun_direction;
@@ -56,16 +55,7 @@ fn setup(mut commands: Commands, options: Res<ShotOptions>) {
     commands.spawn((
         Camera3d::default(),
         ProceduralSky::default(),
-        DistanceFog {
-            color: Color::srgb(0.74, 0.80, 0.86),
-            directional_light_color: Color::srgba(1.0, 0.95, 0.85, 0.3),
-            directional_light_exponent: 30.0,
-            falloff: FogFalloff::from_visibility_colors(
-                140.0,
-                Color::srgb(0.55, 0.62, 0.7),
-                Color::srgb(0.8, 0.85, 0.9),
-            ),
-        },
+        ProceduralSky::haze(),
         camera_at(0.0),
     ));
     info!("sun from {}", sun_direction());

@@ -18,7 +18,6 @@
 use std::f32::consts::PI;
 
 use bevy::mesh::skinning::SkinnedMesh;
-use bevy::pbr::{DistanceFog, FogFalloff};
 use bevy::prelude::*;
 use bevy_walkthrough::lod::LodMember;
 use bevy_walkthrough::prelude::*;
@@ -95,16 +94,7 @@ fn setup(mut commands: Commands, options: Res<ShotOptions>) {
         Roam::idle().with_ground_offset(1.7).with_speed(3.0),
         ClickToRoam,
         ProceduralSky::default(),
-        DistanceFog {
-            color: Color::srgb(0.74, 0.80, 0.86),
-            directional_light_color: Color::srgba(1.0, 0.95, 0.85, 0.3),
-            directional_light_exponent: 30.0,
-            falloff: FogFalloff::from_visibility_colors(
-                140.0,
-                Color::srgb(0.55, 0.62, 0.7),
-                Color::srgb(0.8, 0.85, 0.9),
-            ),
-        },
+        ProceduralSky::haze(),
     ));
 }
 

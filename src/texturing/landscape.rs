@@ -11,6 +11,7 @@
 
 use bevy::light::{CascadeShadowConfigBuilder, GeneratedEnvironmentMapLight, Skybox};
 use bevy::math::Affine2;
+use bevy::pbr::{DistanceFog, FogFalloff};
 use bevy::prelude::*;
 
 use super::content::{self, Meadow, Placement};
@@ -110,6 +111,30 @@ impl Default for ProceduralSky {
         Self {
             brightness: 3000.0,
             intensity: 1800.0,
+        }
+    }
+}
+
+impl ProceduralSky {
+    /// Distance fog in the colours of the generated sky's horizon, with sunlit haze: a
+    /// camera with [`ProceduralSky`] and this fog sees far hills fade into the sky (visibility
+    /// 140 m).
+    ///
+    /// ```
+    /// use bevy_walkthrough::texturing::ProceduralSky;
+    /// let fog = ProceduralSky::haze();
+    /// assert!(fog.directional_light_exponent > 1.0);
+    /// ```
+    pub fn haze() -> DistanceFog {
+        DistanceFog {
+            color: Color::srgb(0.74, 0.80, 0.86),
+            directional_light_color: Color::srgba(1.0, 0.95, 0.85, 0.3),
+            directional_light_exponent: 30.0,
+            falloff: FogFalloff::from_visibility_colors(
+                140.0,
+                Color::srgb(0.55, 0.62, 0.7),
+                Color::srgb(0.8, 0.85, 0.9),
+            ),
         }
     }
 }
