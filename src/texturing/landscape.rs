@@ -109,7 +109,7 @@ pub struct ProceduralSky {
 impl Default for ProceduralSky {
     fn default() -> Self {
         Self {
-            brightness: 3000.0,
+            brightness: 1000.0,
             intensity: 1800.0,
         }
     }
