@@ -21,10 +21,10 @@
 //!    queue at the larger cost.
 //! 4. **Collapse and re-cost** (`Collapser::perform`): the edge's triangles die, the removed
 //!    point's corners move to the kept point (one relink of the corner lists of
-//!    [`super::corners`]), the quadrics and footprints merge, both stamps change, and each edge around the kept
-//!    point is evaluated once and queued. A rejected edge comes back this way when one of its
-//!    points changes; edges rejected because of a neighbour are retried by a fresh seed when
-//!    the queue runs dry short of the target.
+//!    [`super::corners`]), the quadrics and footprints merge, both stamps change, and each
+//!    edge around the kept point is evaluated once and queued. A rejected edge comes back
+//!    this way when one of its points changes; edges rejected because of a neighbour are
+//!    retried by a fresh seed when the queue runs dry short of the target.
 //!
 //! Placement: with [`Placement::Optimal`] a free edge (both ends interior, or both on the
 //! border) goes to the minimiser of the summed quadric, falling back to the best of the two

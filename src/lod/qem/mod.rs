@@ -20,8 +20,8 @@
 //! 6. **Collapse** ([`collapse`]): a monotone radix queue ([`heap`]) with lazy invalidation,
 //!    validity checks (link condition, flips, degenerate triangles, seams), the deviation from
 //!    the input surface each point stands for ([`footprint`]), which re-queues collapses that
-//!    would move the surface further than their quadric says, and re-costing of the kept point's edges; stop at the target triangle count or the
-//!    error limit.
+//!    would move the surface further than their quadric says, and re-costing of the kept
+//!    point's edges; stop at the target triangle count or the error limit.
 //! 7. **Output** ([`attributes::compact_output`]): live triangles over the wedges still used,
 //!    attributes interpolated where vertices moved, positions back in model units.
 //!

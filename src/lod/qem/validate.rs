@@ -277,7 +277,13 @@ impl Collapser<'_> {
                 worst.max(fp.star_to_input(centroid, &[r, owners[0], owners[1], owners[2]], worst));
         }
         (self.s.star, self.s.star_ids) = (star, corners);
-        if worst.is_finite() { worst } else { 0.0 }
+        if worst.is_finite() {
+            worst
+        } else {
+            // Nothing to measure against (never seen on real meshes): how far the removed
+            // point travels, a finite stand-in, so that the queue cannot spin on it.
+            c.pos.distance(self.m.verts[r as usize].pos)
+        }
     }
 }
 
