@@ -88,19 +88,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
-/// The vase, in cm: a B-spline through 8 contour points, revolved with 48 segments.
+/// The vase's contour points (radius, height) in cm.
+const VASE_CONTOUR: [(f32, f32); 8] = [
+    (0.0, 0.0),
+    (7.0, 0.5),
+    (11.0, 8.0),
+    (12.5, 16.0),
+    (10.0, 26.0),
+    (6.0, 33.0),
+    (6.5, 37.0),
+    (8.5, 40.0),
+];
+
+/// The vase, in cm: a B-spline through [`VASE_CONTOUR`], revolved with 48 segments.
 fn vase_model() -> Result<Lathe, Box<dyn std::error::Error>> {
-    let contour = [
-        (0.0, 0.0),
-        (7.0, 0.5),
-        (11.0, 8.0),
-        (12.5, 16.0),
-        (10.0, 26.0),
-        (6.0, 33.0),
-        (6.5, 37.0),
-        (8.5, 40.0),
-    ];
-    let points: Vec<Vec2> = contour.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
+    let points: Vec<Vec2> = VASE_CONTOUR.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
     let spline = BSpline::interpolate(&points, Some((Vec2::X, Vec2::new(1.0, 1.0))))?;
     let settings = LatheSettings {
         segments: 48,
@@ -337,16 +339,6 @@ fn vertex_savings() -> Result<(), Box<dyn std::error::Error>> {
     let scaled = |pts: &[(f32, f32)], s: f32| -> Vec<Vec2> {
         pts.iter().map(|&(x, y)| Vec2::new(x * s, y * s)).collect()
     };
-    let vase = [
-        (0.0, 0.0),
-        (7.0, 0.5),
-        (11.0, 8.0),
-        (12.5, 16.0),
-        (10.0, 26.0),
-        (6.0, 33.0),
-        (6.5, 37.0),
-        (8.5, 40.0),
-    ];
     let goblet = [
         (0.0, 0.0),
         (4.0, 0.2),
@@ -380,7 +372,10 @@ fn vertex_savings() -> Result<(), Box<dyn std::error::Error>> {
         ),
         (
             "vase (40 cm)",
-            BSpline::interpolate(&scaled(&vase, 1.0), Some((Vec2::X, Vec2::new(1.0, 1.0))))?,
+            BSpline::interpolate(
+                &scaled(&VASE_CONTOUR, 1.0),
+                Some((Vec2::X, Vec2::new(1.0, 1.0))),
+            )?,
             40.0,
         ),
         (

@@ -210,45 +210,8 @@ pub fn build_chain(mesh: &MeshData, options: &ChainOptions) -> Result<LodChain, 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::{Vec3, Vec4};
-
-    /// A UV sphere with `rings × segments` quads, closed by poles.
-    fn sphere(rings: u32, segments: u32) -> MeshData {
-        let mut positions = vec![Vec3::Y, Vec3::NEG_Y];
-        for r in 1..rings {
-            let phi = std::f32::consts::PI * r as f32 / rings as f32;
-            for s in 0..segments {
-                let th = std::f32::consts::TAU * s as f32 / segments as f32;
-                positions.push(Vec3::new(
-                    phi.sin() * th.cos(),
-                    phi.cos(),
-                    phi.sin() * th.sin(),
-                ));
-            }
-        }
-        let ring = |r: u32, s: u32| 2 + (r - 1) * segments + s % segments;
-        let mut indices = Vec::new();
-        for s in 0..segments {
-            indices.extend([0, ring(1, s + 1), ring(1, s)]);
-            indices.extend([1, ring(rings - 1, s), ring(rings - 1, s + 1)]);
-        }
-        for r in 1..rings - 1 {
-            for s in 0..segments {
-                let (a, b, c, d) = (
-                    ring(r, s),
-                    ring(r, s + 1),
-                    ring(r + 1, s),
-                    ring(r + 1, s + 1),
-                );
-                indices.extend([a, b, d, a, d, c]);
-            }
-        }
-        MeshData {
-            positions,
-            indices,
-            ..Default::default()
-        }
-    }
+    use crate::lod::qem::tests::sphere;
+    use glam::Vec4;
 
     #[test]
     fn levels_shrink_and_errors_accumulate() {

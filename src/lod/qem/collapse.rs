@@ -241,10 +241,7 @@ impl<'a> Collapser<'a> {
             live: m.corners.tris.len(),
             heap: Heap::default(),
             stamp: vec![0; n],
-            footprint: Footprint::new(
-                &m.verts.iter().map(|v| v.pos).collect::<Vec<_>>(),
-                &m.corners.tris,
-            ),
+            footprint: Footprint::new(m.verts.iter().map(|v| v.pos).collect(), &m.corners.tris),
             normal0,
             s: Scratch::new(n),
             error: 0.0,

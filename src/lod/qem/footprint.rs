@@ -113,7 +113,7 @@ impl Footprint {
     /// use bevy_walkthrough::lod::qem::footprint::Footprint;
     /// use glam::Vec3;
     /// let p = [Vec3::ZERO, Vec3::X, Vec3::Y];
-    /// let mut f = Footprint::new(&p, &[[0, 1, 2]]);
+    /// let mut f = Footprint::new(p.to_vec(), &[[0, 1, 2]]);
     /// // Lifting the triangle by 0.5 moves the surface 0.5 away from the input both ways.
     /// let star = [[p[0], p[1], p[2]].map(|q| q + Vec3::Z * 0.5)];
     /// assert!((f.input_to_star(&[0, 1, 2], &star, 0.0) - 0.5).abs() < 1e-6);
@@ -124,13 +124,13 @@ impl Footprint {
     /// // Point 2 holds no input triangle: its input point stands in.
     /// assert!((f.star_to_input(Vec3::new(0.0, 1.0, 2.0), &[2], 0.0) - 2.0).abs() < 1e-6);
     /// ```
-    pub fn new(points: &[Vec3], tris: &[[u32; 3]]) -> Self {
+    pub fn new(points: Vec<Vec3>, tris: &[[u32; 3]]) -> Self {
         let faces: Vec<[Vec3; 3]> = tris.iter().map(|t| t.map(|i| points[i as usize])).collect();
         Self {
             centroids: faces.iter().map(|t| (t[0] + t[1] + t[2]) / 3.0).collect(),
             point_lists: Lists::new(points.len(), 0..points.len() as u32),
             face_lists: Lists::new(points.len(), tris.iter().map(|t| t[0])),
-            points: points.to_vec(),
+            points,
             faces,
         }
     }
@@ -284,7 +284,7 @@ mod tests {
     fn footprints_partition_the_input_through_merges() {
         let points: Vec<Vec3> = (0..6).map(|i| Vec3::new(i as f32, 0.0, 0.0)).collect();
         let tris = [[0, 1, 2], [2, 3, 4], [4, 5, 0], [1, 3, 5]];
-        let mut f = Footprint::new(&points, &tris);
+        let mut f = Footprint::new(points, &tris);
         for (keep, remove) in [(1, 0), (3, 2), (1, 3), (5, 4)] {
             f.merge(keep, remove);
         }
@@ -305,7 +305,7 @@ mod tests {
             Vec3::new(0.0, 1.0, 1.0),
             Vec3::new(0.0, -1.0, 1.0),
         ];
-        let f = Footprint::new(&points, &[[0, 1, 2], [1, 0, 3]]);
+        let f = Footprint::new(points.to_vec(), &[[0, 1, 2], [1, 0, 3]]);
         let flat = [
             [points[0], points[1], Vec3::new(0.0, 1.0, 0.0)],
             [points[1], points[0], Vec3::new(0.0, -1.0, 0.0)],

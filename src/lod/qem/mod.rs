@@ -406,4 +406,4 @@ pub fn simplify(mesh: &MeshData, options: &SimplifyOptions) -> Result<Simplified
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

@@ -51,8 +51,8 @@ fn cube(n: u32) -> MeshData {
     mesh
 }
 
-/// A UV sphere of radius 1 (closed, genus 0).
-fn sphere(rings: u32, segments: u32) -> MeshData {
+/// A UV sphere of radius 1 (closed, genus 0), `rings × segments` quads closed by poles.
+pub(crate) fn sphere(rings: u32, segments: u32) -> MeshData {
     let mut positions = vec![Vec3::Y, Vec3::NEG_Y];
     for r in 1..rings {
         let phi = std::f32::consts::PI * r as f32 / rings as f32;
