@@ -22,7 +22,10 @@
 use glam::Vec3;
 
 /// End of a list.
-const NO_ITEM: u32 = u32::MAX;
+pub const NO_ITEM: u32 = u32::MAX;
+
+/// Widens the pruning bound so that rounding never prunes the nearest triangle.
+const PRUNE_SLACK: f32 = 1.0 + 1e-4;
 
 /// Items grouped into one list per point; two lists join in O(1).
 ///
@@ -97,9 +100,7 @@ pub struct Footprint {
     /// Input point positions.
     points: Vec<Vec3>,
     /// Input triangles.
-    faces: Vec<[Vec3; 3]>,
-    /// Centroids of `faces`.
-    centroids: Vec<Vec3>,
+    faces: Vec<Bounded>,
     /// Input points per point.
     point_lists: Lists,
     /// Input triangles per point.
@@ -110,24 +111,31 @@ impl Footprint {
     /// Every point stands for itself and for the input triangles it is the first corner of.
     ///
     /// ```
-    /// use bevy_walkthrough::lod::qem::footprint::Footprint;
+    /// use bevy_walkthrough::lod::qem::footprint::{Footprint, NO_ITEM, Star};
     /// use glam::Vec3;
     /// let p = [Vec3::ZERO, Vec3::X, Vec3::Y];
     /// let mut f = Footprint::new(p.to_vec(), &[[0, 1, 2]]);
     /// // Lifting the triangle by 0.5 moves the surface 0.5 away from the input both ways.
-    /// let star = [[p[0], p[1], p[2]].map(|q| q + Vec3::Z * 0.5)];
-    /// assert!((f.input_to_star(&[0, 1, 2], &star, 0.0) - 0.5).abs() < 1e-6);
-    /// let centroid = (star[0][0] + star[0][1] + star[0][2]) / 3.0;
-    /// assert!((f.star_to_input(centroid, &[0, 1, 2], 0.0) - 0.5).abs() < 1e-6);
+    /// let mut star = Star::default();
+    /// star.push([p[0], p[1], p[2]].map(|q| q + Vec3::Z * 0.5));
+    /// let mut near = Vec::new();
+    /// assert!((f.input_to_star(&[0, 1, 2], &star, 0.0, &mut near) - 0.5).abs() < 1e-6);
+    /// assert_eq!(near, [0], "the input triangle's centroid found star triangle 0");
+    /// let back = f.star_to_input(star.centroid(0), &[0, 1, 2], NO_ITEM, 0.0);
+    /// assert!((back - 0.5).abs() < 1e-6);
     /// f.merge(1, 0);
-    /// assert!(f.input_to_star(&[0], &star, 0.0) == 0.0, "point 0 stands for nothing now");
+    /// let nothing = f.input_to_star(&[0], &star, 0.0, &mut near);
+    /// assert!(nothing == 0.0, "point 0 stands for nothing now");
     /// // Point 2 holds no input triangle: its input point stands in.
-    /// assert!((f.star_to_input(Vec3::new(0.0, 1.0, 2.0), &[2], 0.0) - 2.0).abs() < 1e-6);
+    /// let far = f.star_to_input(Vec3::new(0.0, 1.0, 2.0), &[2], NO_ITEM, 0.0);
+    /// assert!((far - 2.0).abs() < 1e-6);
     /// ```
     pub fn new(points: Vec<Vec3>, tris: &[[u32; 3]]) -> Self {
-        let faces: Vec<[Vec3; 3]> = tris.iter().map(|t| t.map(|i| points[i as usize])).collect();
+        let faces = tris
+            .iter()
+            .map(|t| Bounded::new(t.map(|i| points[i as usize])))
+            .collect();
         Self {
-            centroids: faces.iter().map(|t| (t[0] + t[1] + t[2]) / 3.0).collect(),
             point_lists: Lists::new(points.len(), 0..points.len() as u32),
             face_lists: Lists::new(points.len(), tris.iter().map(|t| t[0])),
             points,
@@ -142,35 +150,53 @@ impl Footprint {
     }
 
     /// The largest distance from the input points and input triangle centroids of `owners` to
-    /// the nearest of `star`, or `beat` if none is further.
-    pub fn input_to_star(&self, owners: &[u32], star: &[[Vec3; 3]], beat: f32) -> f32 {
+    /// the nearest triangle of `star`, or `beat` if none is further. `near[t]` is set to an
+    /// input triangle whose centroid lies within that distance of star triangle `t` (or
+    /// [`NO_ITEM`]): the place to start the search back from `t`
+    /// ([`Footprint::star_to_input`]).
+    pub fn input_to_star(&self, owners: &[u32], star: &Star, beat: f32, near: &mut Vec<u32>) -> f32 {
+        near.clear();
+        near.resize(star.len(), NO_ITEM);
         let mut worst = beat;
         // Neighbouring probes tend to share their nearest triangle: try the last one first.
         let mut last = 0;
         for &p in owners {
-            let points = self.point_lists.of(p).map(|i| self.points[i]);
-            let centroids = self.face_lists.of(p).map(|f| self.centroids[f]);
-            for probe in points.chain(centroids) {
-                let (d, at) = nearest_from(probe, star, last, worst);
+            for i in self.point_lists.of(p) {
+                let (d, at) = star.nearest_from(self.points[i], last, worst);
                 worst = worst.max(d);
                 last = at;
+            }
+            for f in self.face_lists.of(p) {
+                let (d, at) = star.nearest_from(self.faces[f].centroid, last, worst);
+                worst = worst.max(d);
+                last = at;
+                if at < near.len() {
+                    near[at] = f as u32;
+                }
             }
         }
         worst
     }
 
     /// The distance from `probe` to the nearest input triangle in the footprints of `owners`,
-    /// or a value of at most `beat` once one that near is found. When the owners hold no
-    /// triangle, the nearest of their input points stands in (further than the surface, never
-    /// nearer).
-    pub fn star_to_input(&self, probe: Vec3, owners: &[u32], beat: f32) -> f32 {
-        let faces = owners
-            .iter()
-            .flat_map(|&p| self.face_lists.of(p))
-            .map(|f| self.faces[f]);
-        let d = nearest(probe, faces, beat);
-        if d.is_finite() {
-            return d;
+    /// or a value of at most `beat` once one that near is found, trying input triangle `first`
+    /// (one of theirs, or [`NO_ITEM`]) before the others. When the owners hold no triangle,
+    /// the nearest of their input points stands in (further than the surface, never nearer).
+    pub fn star_to_input(&self, probe: Vec3, owners: &[u32], first: u32, beat: f32) -> f32 {
+        let mut search = Nearest::new(probe, beat);
+        let first = first as usize;
+        if let Some(t) = self.faces.get(first as usize)
+            && search.offer(t)
+        {
+            return search.distance();
+        }
+        for f in owners.iter().flat_map(|&p| self.face_lists.of(p)) {
+            if search.offer(&self.faces[f]) {
+                break;
+            }
+        }
+        if search.found() {
+            return search.distance();
         }
         owners
             .iter()
@@ -180,44 +206,137 @@ impl Footprint {
     }
 }
 
-/// The distance from `p` to the nearest of `tris` (infinite when there are none), or, once a
-/// triangle within `beat` is found, that triangle's distance: either way `beat.max(result)` is
-/// what the full minimum gives, and the remaining triangles are skipped.
-#[inline]
-fn nearest(p: Vec3, tris: impl Iterator<Item = [Vec3; 3]>, beat: f32) -> f32 {
-    let beat2 = beat * beat;
-    let mut m = f32::INFINITY;
-    for t in tris {
-        m = m.min(point_triangle_distance2(p, t));
-        if m <= beat2 {
-            break;
-        }
-    }
-    m.sqrt()
+/// The triangles a collapse would leave around its kept point, with the centroid and radius
+/// of each.
+#[derive(Debug, Clone, Default)]
+pub struct Star {
+    tris: Vec<Bounded>,
 }
 
-/// Like [`nearest`] over `tris` starting at index `start` (and wrapping round); also returns
-/// the index of the triangle it stopped at.
-#[inline]
-fn nearest_from(p: Vec3, tris: &[[Vec3; 3]], start: usize, beat: f32) -> (f32, usize) {
-    let beat2 = beat * beat;
-    let (mut m, mut at) = (f32::INFINITY, start);
-    let n = tris.len();
-    for i in 0..n {
-        let j = if start + i < n {
-            start + i
-        } else {
-            start + i - n
-        };
-        let d = point_triangle_distance2(p, tris[j]);
-        if d < m {
-            (m, at) = (d, j);
-            if m <= beat2 {
+impl Star {
+    /// Empties the star.
+    pub fn clear(&mut self) {
+        self.tris.clear();
+    }
+
+    /// Adds a triangle.
+    pub fn push(&mut self, t: [Vec3; 3]) {
+        self.tris.push(Bounded::new(t));
+    }
+
+    /// How many triangles it has.
+    pub fn len(&self) -> usize {
+        self.tris.len()
+    }
+
+    /// Whether it has no triangle.
+    pub fn is_empty(&self) -> bool {
+        self.tris.is_empty()
+    }
+
+    /// The corners of triangle `t`.
+    pub fn corners(&self, t: usize) -> [Vec3; 3] {
+        self.tris[t].corners
+    }
+
+    /// The centroid of triangle `t`.
+    pub fn centroid(&self, t: usize) -> Vec3 {
+        self.tris[t].centroid
+    }
+
+    /// The distance from `p` to the nearest triangle, searched from index `start` on (and
+    /// wrapping round), or, once a triangle within `beat` is found, that triangle's distance;
+    /// with the index of the triangle it stopped at.
+    #[inline]
+    fn nearest_from(&self, p: Vec3, start: usize, beat: f32) -> (f32, usize) {
+        let mut search = Nearest::new(p, beat);
+        let n = self.len();
+        let mut at = start;
+        for i in 0..n {
+            let j = if start + i < n { start + i } else { start + i - n };
+            let nearer = search.best;
+            let stop = search.offer(&self.tris[j]);
+            if search.best < nearer {
+                at = j;
+            }
+            if stop {
                 break;
             }
         }
+        (search.distance(), at)
     }
-    (m.sqrt(), at)
+}
+
+/// A triangle with its centroid and the distance from it to the furthest corner: no point
+/// of the triangle is nearer a probe than the centroid less that radius.
+#[derive(Debug, Clone, Copy)]
+struct Bounded {
+    corners: [Vec3; 3],
+    centroid: Vec3,
+    radius: f32,
+}
+
+impl Bounded {
+    fn new(corners: [Vec3; 3]) -> Self {
+        let centroid = (corners[0] + corners[1] + corners[2]) / 3.0;
+        let radius = corners.iter().map(|p| p.distance(centroid)).fold(0.0, f32::max);
+        Self {
+            corners,
+            centroid,
+            radius,
+        }
+    }
+}
+
+/// A search for the triangle nearest a probe that stops once one within `beat` is found:
+/// either way `beat.max(distance)` is what the full minimum gives. Triangles that cannot
+/// beat the nearest so far (by their centroid and radius) are skipped untested.
+struct Nearest {
+    probe: Vec3,
+    /// Squared distance of the nearest triangle so far.
+    best: f32,
+    /// Its distance.
+    reach: f32,
+    beat2: f32,
+}
+
+impl Nearest {
+    #[inline]
+    fn new(probe: Vec3, beat: f32) -> Self {
+        Self {
+            probe,
+            best: f32::INFINITY,
+            reach: f32::INFINITY,
+            beat2: beat * beat,
+        }
+    }
+
+    /// Offers triangle `t`; true once the search may stop.
+    #[inline]
+    fn offer(&mut self, t: &Bounded) -> bool {
+        let lim = (self.reach + t.radius) * PRUNE_SLACK;
+        if self.probe.distance_squared(t.centroid) > lim * lim {
+            return false;
+        }
+        let d = point_triangle_distance2(self.probe, t.corners);
+        if d < self.best {
+            self.best = d;
+            self.reach = d.sqrt();
+        }
+        self.best <= self.beat2
+    }
+
+    /// Whether any triangle was offered.
+    #[inline]
+    fn found(&self) -> bool {
+        self.best.is_finite()
+    }
+
+    /// The distance found (infinite when no triangle was offered).
+    #[inline]
+    fn distance(&self) -> f32 {
+        self.reach
+    }
 }
 
 /// Squared distance from `p` to the triangle `t` (Ericson, Real-Time Collision Detection
@@ -306,16 +425,15 @@ mod tests {
             Vec3::new(0.0, -1.0, 1.0),
         ];
         let f = Footprint::new(points.to_vec(), &[[0, 1, 2], [1, 0, 3]]);
-        let flat = [
-            [points[0], points[1], Vec3::new(0.0, 1.0, 0.0)],
-            [points[1], points[0], Vec3::new(0.0, -1.0, 0.0)],
-        ];
-        let d = f.input_to_star(&[0, 1, 2, 3], &flat, 0.0);
+        let mut flat = Star::default();
+        flat.push([points[0], points[1], Vec3::new(0.0, 1.0, 0.0)]);
+        flat.push([points[1], points[0], Vec3::new(0.0, -1.0, 0.0)]);
+        let d = f.input_to_star(&[0, 1, 2, 3], &flat, 0.0, &mut Vec::new());
         assert!(
             (d - 1.0).abs() < 1e-6,
             "the peaks are 1 above the flat star: {d}"
         );
-        let back = f.star_to_input(Vec3::new(0.0, 0.5, 0.0), &[0, 1], 0.0);
+        let back = f.star_to_input(Vec3::new(0.0, 0.5, 0.0), &[0, 1], NO_ITEM, 0.0);
         let slope = 0.5 / 2f32.sqrt();
         assert!((back - slope).abs() < 1e-5, "{back} vs {slope}");
     }

@@ -23,6 +23,8 @@ use glam::Vec3;
 
 use super::collapse::{Candidate, Collapser};
 use super::corners::{Corners, NEXT, PREV, slot_of, tri_of};
+use super::footprint::Star;
+use super::Placement;
 use super::topology::VertexKind;
 
 /// Most triangles one collapsed edge may have: more than two only on a non-manifold edge
@@ -53,9 +55,11 @@ pub(super) struct Scratch {
     /// Wedge of the removed point → wedge of the kept point.
     pub(super) wmap: Vec<(u32, u32)>,
     /// The star a collapse would leave: each triangle's corners after it...
-    star: Vec<[Vec3; 3]>,
+    star: Star,
     /// ...and its points before it.
     star_ids: Vec<[u32; 3]>,
+    /// Per star triangle, an input triangle near it (see [`super::footprint`]).
+    near: Vec<u32>,
 }
 
 impl Scratch {
@@ -69,8 +73,9 @@ impl Scratch {
             mark: vec![0; points],
             epoch: 0,
             wmap: Vec::new(),
-            star: Vec::new(),
+            star: Star::default(),
             star_ids: Vec::new(),
+            near: Vec::new(),
         }
     }
 
@@ -269,12 +274,23 @@ impl Collapser<'_> {
             }
         }
         let fp = &self.footprint;
-        let mut worst = fp.input_to_star(&[r, k], &star, 0.0);
-        for (t, ids) in star.iter().zip(&corners).take(moved) {
-            let centroid = (t[0] + t[1] + t[2]) / 3.0;
+        // Only a deviation beyond the quadric's own estimate changes what happens to the
+        // collapse: probes nearer than that need no exact distance.
+        let beat = c.cost.max(0.0).sqrt().min(self.goal.max_error as f32);
+        let mut worst = fp.input_to_star(&[r, k], &star, beat, &mut self.s.near);
+        // With endpoint placement every corner stays on the input, so a moved triangle strays
+        // furthest inside or along its new spokes: probe the middle of each spoke as well
+        // (each spoke runs from the kept point to the next corner of one triangle).
+        let spokes = self.goal.placement == Placement::Endpoints;
+        for (t, (ids, &first)) in corners.iter().zip(&self.s.near).enumerate().take(moved) {
             let owners = ids.map(|p| if p == r { k } else { p });
-            worst =
-                worst.max(fp.star_to_input(centroid, &[r, owners[0], owners[1], owners[2]], worst));
+            let owners = [r, owners[0], owners[1], owners[2]];
+            worst = worst.max(fp.star_to_input(star.centroid(t), &owners, first, worst));
+            if spokes {
+                let s = ids.iter().position(|&p| p == k || p == r).unwrap_or(0);
+                let [a, b] = [s, NEXT[s]].map(|i| star.corners(t)[i]);
+                worst = worst.max(fp.star_to_input((a + b) * 0.5, &owners, first, worst));
+            }
         }
         (self.s.star, self.s.star_ids) = (star, corners);
         if worst.is_finite() {
