@@ -12,12 +12,20 @@
 //! 1. **Input to output** ([`Footprint::input_to_star`]): the input points and input triangle
 //!    centroids of both points, each to its nearest star triangle.
 //! 2. **Output to input** ([`Footprint::star_to_input`]): the centroid of each star triangle
-//!    that moved, to the nearest input triangle in the footprints of its corners.
+//!    that moved (and, with endpoint placement, the middle of its new spoke), to the nearest
+//!    input triangle in the footprints of its corners.
 //!
 //! Both are distances to a subset of the other surface, so each is at least the true
-//! one-sided distance at those probes: they never undercount a deviation there. Searches stop
-//! as soon as a probe is known not to raise the running maximum, which keeps most probes to
-//! one or two triangle tests.
+//! one-sided distance at those probes: they never undercount a deviation there.
+//!
+//! The searches return exactly the maximum a full search gives, but test few triangles:
+//! - a probe stops as soon as it is known not to raise the running maximum, which starts at
+//!   the quadric's own estimate (a smaller deviation changes nothing);
+//! - every triangle carries its centroid and radius ([`Bounded`]), and one that cannot beat
+//!   the nearest found so far is skipped untested;
+//! - input-to-star probes try the star triangle the previous probe ended on first, and each
+//!   star triangle remembers an input triangle whose centroid came near it: the first one
+//!   its own search back tries.
 
 use glam::Vec3;
 
@@ -184,7 +192,6 @@ impl Footprint {
     /// the nearest of their input points stands in (further than the surface, never nearer).
     pub fn star_to_input(&self, probe: Vec3, owners: &[u32], first: u32, beat: f32) -> f32 {
         let mut search = Nearest::new(probe, beat);
-        let first = first as usize;
         if let Some(t) = self.faces.get(first as usize)
             && search.offer(t)
         {
@@ -246,7 +253,7 @@ impl Star {
 
     /// The distance from `p` to the nearest triangle, searched from index `start` on (and
     /// wrapping round), or, once a triangle within `beat` is found, that triangle's distance;
-    /// with the index of the triangle it stopped at.
+    /// with the index of the nearest triangle it tested.
     #[inline]
     fn nearest_from(&self, p: Vec3, start: usize, beat: f32) -> (f32, usize) {
         let mut search = Nearest::new(p, beat);
@@ -326,7 +333,7 @@ impl Nearest {
         self.best <= self.beat2
     }
 
-    /// Whether any triangle was offered.
+    /// Whether a triangle was tested.
     #[inline]
     fn found(&self) -> bool {
         self.best.is_finite()
