@@ -162,7 +162,13 @@ impl Footprint {
     /// input triangle whose centroid lies within that distance of star triangle `t` (or
     /// [`NO_ITEM`]): the place to start the search back from `t`
     /// ([`Footprint::star_to_input`]).
-    pub fn input_to_star(&self, owners: &[u32], star: &Star, beat: f32, near: &mut Vec<u32>) -> f32 {
+    pub fn input_to_star(
+        &self,
+        owners: &[u32],
+        star: &Star,
+        beat: f32,
+        near: &mut Vec<u32>,
+    ) -> f32 {
         near.clear();
         near.resize(star.len(), NO_ITEM);
         let mut worst = beat;
@@ -260,7 +266,11 @@ impl Star {
         let n = self.len();
         let mut at = start;
         for i in 0..n {
-            let j = if start + i < n { start + i } else { start + i - n };
+            let j = if start + i < n {
+                start + i
+            } else {
+                start + i - n
+            };
             let nearer = search.best;
             let stop = search.offer(&self.tris[j]);
             if search.best < nearer {
@@ -286,7 +296,10 @@ struct Bounded {
 impl Bounded {
     fn new(corners: [Vec3; 3]) -> Self {
         let centroid = (corners[0] + corners[1] + corners[2]) / 3.0;
-        let radius = corners.iter().map(|p| p.distance(centroid)).fold(0.0, f32::max);
+        let radius = corners
+            .iter()
+            .map(|p| p.distance(centroid))
+            .fold(0.0, f32::max);
         Self {
             corners,
             centroid,

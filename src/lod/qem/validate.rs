@@ -21,10 +21,10 @@
 
 use glam::Vec3;
 
+use super::Placement;
 use super::collapse::{Candidate, Collapser};
 use super::corners::{Corners, NEXT, PREV, slot_of, tri_of};
 use super::footprint::Star;
-use super::Placement;
 use super::topology::VertexKind;
 
 /// Most triangles one collapsed edge may have: more than two only on a non-manifold edge
