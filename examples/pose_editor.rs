@@ -26,12 +26,13 @@ use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll, MouseBu
 use bevy::prelude::*;
 use bevy::render::view::screenshot::{Screenshot, save_to_disk};
 use bevy::window::{CursorMoved, PrimaryWindow, WindowEvent};
-use bevy_walkthrough::panel::{PanelPlugin, keyboard_free, pointer_free};
+use bevy_walkthrough::panel::PanelPlugin;
 use bevy_walkthrough::prelude::*;
 use bevy_walkthrough::rig::bvh;
 use bevy_walkthrough::rig::prototype::{self, Proportions};
 use bevy_walkthrough::rig::skeleton::{PoseClip, Skeleton};
 use bevy_walkthrough::rig::{BvhSource, CharacterMotions, PoseEditing};
+use bevy_walkthrough::walk::{keyboard_free, pointer_free};
 
 const SHIPPED: &str = "mocap/cmu_01_01_jumps.bvh";
 

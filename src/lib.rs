@@ -8,7 +8,7 @@
 //! |---|---|---|
 //! | [`ScenePlugin`](scene::ScenePlugin) | III.B | `.3ds` loader (meshes, materials, textures, keyframer), placement of any scene |
 //! | [`RigPlugin`](rig::RigPlugin) | III.D–E | `.bvh` loader, motion library, prototype and glTF characters, retargeted playback, mouse pose editing (eq. 10), plausibility check |
-//! | [`PanelPlugin`](panel::PanelPlugin) | — | the egui panel: one window, one section per concern (not in `WalkthroughPlugins`: it needs a window) |
+//! | [`PanelPlugin`](panel::PanelPlugin) (feature `panel`, on by default) | — | the egui panel: one window, one section per concern (not in `WalkthroughPlugins`: it needs a window) |
 //! | [`WalkPlugin`](walk::WalkPlugin) | III.G, IV | the walkthrough camera: first-person on the nav grid at eye height, orbit view |
 //! | [`LodPlugin`](lod::LodPlugin) | III.F | improved QEM simplifier; `AutoLod` builds LOD chains off-frame and switches them by distance |
 //! | [`RoamPlugin`](roam::RoamPlugin) | III.G | hierarchical A* on a nav grid from the scene, `Roam` agents, gizmos, click-to-roam |
@@ -27,6 +27,7 @@
 //! testable on its own) and a thin Bevy adapter.
 
 pub mod lod;
+#[cfg(feature = "panel")]
 pub mod panel;
 pub mod rig;
 pub mod roam;
@@ -56,6 +57,7 @@ impl PluginGroup for WalkthroughPlugins {
 pub mod prelude {
     pub use crate::WalkthroughPlugins;
     pub use crate::lod::{AutoLod, LodGroup, LodPlugin, LodStats, LodView};
+    #[cfg(feature = "panel")]
     pub use crate::panel::{PanelAppExt, PanelPlugin};
     pub use crate::rig::{
         BlendMotions, BvhAssetLabel, BvhLoaderSettings, BvhMotion, GltfRig, MotionLibrary,

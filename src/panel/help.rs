@@ -9,7 +9,7 @@ use crate::walk::WalkSettings;
 /// Registers the help overlay and its key.
 pub fn add_section(app: &mut App) {
     app.init_resource::<HelpSettings>()
-        .add_systems(Update, toggle_help.run_if(super::keyboard_free))
+        .add_systems(Update, toggle_help.run_if(crate::walk::keyboard_free))
         .add_systems(bevy_egui::EguiPrimaryContextPass, show_help);
 }
 

@@ -9,8 +9,11 @@
 //!
 //! Input: the panel takes the pointer only where egui wants it. bevy_egui's picking backend
 //! reports the panel as a hit above every camera (`EguiPickingOrder`), so bone proxies and
-//! other pickables under the panel get no events; cameras and shortcuts should check
-//! [`pointer_free`] / [`keyboard_free`] (they read bevy_egui's `EguiWantsInput`).
+//! other pickables under the panel get no events; cameras and shortcuts should ask
+//! [`InputOwner`](crate::walk::InputOwner) (or use the run conditions
+//! [`pointer_free`](crate::walk::pointer_free) / [`keyboard_free`](crate::walk::keyboard_free)).
+//!
+//! Built only with the `panel` feature (on by default), which brings in bevy_egui.
 //!
 //! | section | module | shows |
 //! |---|---|---|
@@ -36,7 +39,6 @@ pub use help::{HelpSettings, help_lines};
 
 use bevy::ecs::system::SystemId;
 use bevy::prelude::*;
-use bevy_egui::input::EguiWantsInput;
 use bevy_egui::{EguiContext, EguiPlugin, EguiPrimaryContextPass, PrimaryEguiContext, egui};
 
 /// One registered section.
@@ -135,27 +137,6 @@ impl Plugin for PanelPlugin {
         frame::add_section(app);
         help::add_section(app);
     }
-}
-
-/// True unless egui wants the pointer (over the panel, or dragging one of its widgets).
-pub fn pointer_free(egui: Option<Res<EguiWantsInput>>) -> bool {
-    !panel_owns_pointer(egui.as_deref())
-}
-
-/// The one rule for who owns a pointer gesture: the panel does while egui wants the pointer
-/// (over a window, or dragging one of its widgets); otherwise the scene (camera, picking).
-pub fn panel_owns_pointer(egui: Option<&EguiWantsInput>) -> bool {
-    egui.is_some_and(|e| e.wants_any_pointer_input())
-}
-
-/// The rule for keys: a focused egui text field owns them.
-pub fn panel_owns_keyboard(egui: Option<&EguiWantsInput>) -> bool {
-    egui.is_some_and(|e| e.wants_any_keyboard_input())
-}
-
-/// True unless egui wants the keyboard (a text field has focus).
-pub fn keyboard_free(egui: Option<Res<EguiWantsInput>>) -> bool {
-    !panel_owns_keyboard(egui.as_deref())
 }
 
 /// Draws the window and runs every section inside it.

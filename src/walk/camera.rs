@@ -9,17 +9,15 @@
 //! 3. [`steer_orbit`]: the look button drags the view round the focus, the wheel zooms, WASD
 //!    pans the focus.
 //!
-//! The pointer belongs to the panel when egui wants it ([`panel_owns_pointer`]), and keys to a text
-//! field that has focus ([`panel_owns_keyboard`]): this module asks there and nowhere else.
+//! The pointer and keys may belong to the panel instead: this module asks [`InputOwner`] and
+//! nowhere else.
 
 use bevy::ecs::system::SystemParam;
 use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll, MouseScrollUnit};
 use bevy::prelude::*;
 
+use super::input::InputOwner;
 use super::steer::{Look, MoveKeys, Orbit, slide, wish_direction, wrap_angle};
-use bevy_egui::input::EguiWantsInput;
-
-use crate::panel::{panel_owns_keyboard, panel_owns_pointer};
 use crate::roam::{Roam, RoamMap};
 
 /// Which view a [`WalkCamera`] shows.
@@ -162,19 +160,18 @@ pub struct GestureInput<'w> {
     buttons: Res<'w, ButtonInput<MouseButton>>,
     motion: Res<'w, AccumulatedMouseMotion>,
     scroll: Res<'w, AccumulatedMouseScroll>,
-    egui: Option<Res<'w, EguiWantsInput>>,
+    owner: InputOwner<'w>,
 }
 
 impl GestureInput<'_> {
     /// This frame's gesture: keys unless a text field has them, mouse unless the panel has it.
     fn read(&self) -> Gesture {
-        let egui = self.egui.as_deref();
         let mut gesture = Gesture::default();
-        if !panel_owns_keyboard(egui) {
+        if !self.owner.panel_owns_keyboard() {
             gesture.keys = self.settings.move_keys(&self.keys);
             gesture.sprint = self.keys.pressed(self.settings.sprint);
         }
-        if !panel_owns_pointer(egui) {
+        if !self.owner.panel_owns_pointer() {
             if self.buttons.pressed(self.settings.look_button) {
                 gesture.look = self.motion.delta;
             }
@@ -192,10 +189,10 @@ impl GestureInput<'_> {
 pub fn toggle_view(
     settings: Res<WalkSettings>,
     keys: Res<ButtonInput<KeyCode>>,
-    egui: Option<Res<EguiWantsInput>>,
+    owner: InputOwner,
     mut cameras: Query<(&mut WalkCamera, &Transform)>,
 ) {
-    if panel_owns_keyboard(egui.as_deref()) || !keys.just_pressed(settings.toggle_view) {
+    if owner.panel_owns_keyboard() || !keys.just_pressed(settings.toggle_view) {
         return;
     }
     for (mut camera, transform) in &mut cameras {

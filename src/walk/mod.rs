@@ -6,6 +6,7 @@
 //! | [`WalkPlugin`] | steers every [`WalkCamera`] after roaming moved it |
 //! | [`steer`] | pure maths: head look, walking direction, sliding along walls, orbit |
 //! | [`WalkSettings`] | key bindings and sensitivities (the panel's help lists them) |
+//! | [`InputOwner`] | whether the panel or the scene owns this frame's mouse and keys |
 //!
 //! Clicking the ground to roam is the roam module's `ClickToRoam`; put it and a `Roam` on
 //! the same camera entity and the head turns the way the roam walks until a walking key
@@ -14,8 +15,10 @@
 pub mod steer;
 
 mod camera;
+mod input;
 
 pub use camera::{View, WalkCamera, WalkSettings, steer_first_person, steer_orbit, toggle_view};
+pub use input::{InputOwner, keyboard_free, pointer_free};
 
 use bevy::prelude::*;
 
