@@ -5,8 +5,8 @@
 //! [`lathe`](super::lathe) surfaces of B-spline contours ([`BSpline::interpolate`]), so each
 //! piece is a handful of contour points. Stages: the builders ([`tree`], [`flower`], [`vase`],
 //! [`pillar`], [`grass_tuft`]) return [`MeshData`]; [`meadow`] takes the terrain and pond of
-//! [`super::terrain`] and scatters trees, flowers, grass tufts and stone pieces over it by dart
-//! throwing from a seed, returning mesh variants plus placements. Textures for them come from
+//! [`super::terrain`] and scatters trees, flower beds, grass tufts and stone pieces over it by
+//! dart throwing from a seed, returning mesh variants plus placements. Textures for them come from
 //! [`super::textures`]. All output depends only on the arguments.
 //!
 //! Units are metres; y is up. Pure: std, glam, thiserror.
@@ -407,6 +407,12 @@ pub fn pillar(height: f32, radius: f32) -> Result<MeshData, ContentError> {
     Ok(m)
 }
 
+/// Linear colour of a grass blade at its root (in the shade of the tuft).
+const BLADE_ROOT: Vec4 = Vec4::new(0.012, 0.05, 0.006, 1.0);
+/// Linear colour of a blade's tip: a little lighter than the ground texture's greens, which
+/// average about (0.02, 0.11, 0.01) in linear terms, so that lit tufts stay green.
+const BLADE_TIP: Vec4 = Vec4::new(0.08, 0.22, 0.03, 1.0);
+
 /// A tuft of `blades` curved grass blades (double-sided, vertex colours), base at the origin.
 /// ```
 /// let g = bevy_walkthrough::texturing::content::grass_tuft(8, 0.3, 1).unwrap();
@@ -433,7 +439,7 @@ pub fn grass_tuft(blades: u32, height: f32, seed: u64) -> Result<MeshData, Conte
             let centre = foot + Vec3::Y * len * t + dir * lean * len * t * t;
             let half = side * width * (1.0 - t) * 0.5;
             let normal = (dir * -0.3 + Vec3::Y).normalize();
-            let colour = Vec4::new(0.10, 0.30, 0.06, 1.0).lerp(Vec4::new(0.45, 0.62, 0.20, 1.0), t);
+            let colour = BLADE_ROOT.lerp(BLADE_TIP, t);
             for (s, u) in [(-1.0, 0.0), (1.0, 1.0)] {
                 out.positions.push(centre + half * s);
                 out.normals.push(normal);
@@ -533,24 +539,28 @@ pub fn meadow(seed: u64) -> Result<Meadow, ContentError> {
     ];
     let spots = scatter(&mut rng, 7, 16.0, 4.0, &keep_out);
     let tree_placements = place(&terrain, &spots, trees.len(), &mut rng, 0.85..1.2);
+    // Linear albedos kept near the foliage's, so that the sun does not bleach them white.
     let colours = [
-        Vec4::new(0.9, 0.2, 0.35, 1.0),
-        Vec4::new(0.95, 0.85, 0.2, 1.0),
-        Vec4::new(0.55, 0.35, 0.9, 1.0),
+        Vec4::new(0.32, 0.03, 0.06, 1.0),
+        Vec4::new(0.34, 0.25, 0.02, 1.0),
+        Vec4::new(0.14, 0.05, 0.32, 1.0),
     ];
     let flowers = colours
         .iter()
         .map(|c| {
             flower(&FlowerParams {
+                height: 0.45,
                 petal_color: *c,
                 ..Default::default()
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let flower_spots = scatter(&mut rng, 36, 15.0, 0.5, &[(p.centre, p.radius + 0.3)]);
+    let shore = [(p.centre, p.radius + 0.3)];
+    let beds = scatter(&mut rng, 14, 14.0, 3.0, &shore);
+    let flower_spots = flower_beds(&mut rng, beds, &shore);
     let flower_placements = place(&terrain, &flower_spots, flowers.len(), &mut rng, 0.8..1.3);
     let mut grass = MeshData::default();
-    for spot in scatter(&mut rng, 260, 17.0, 0.6, &[(p.centre, p.radius * 0.9)]) {
+    for spot in scatter(&mut rng, 1000, 17.0, 0.5, &[(p.centre, p.radius * 0.9)]) {
         let mut tuft = grass_tuft(7, rng.range(0.2, 0.4), rng.next_u64())?;
         tuft.transform(Affine3A::from_rotation_translation(
             Quat::from_rotation_y(rng.range(0.0, TAU)),
@@ -609,6 +619,25 @@ fn scatter(
             && out.iter().all(|q| q.distance(p) >= spacing);
         if free {
             out.push(p);
+        }
+    }
+    out
+}
+
+/// Flowers per bed, and a bed's radius in metres.
+const BED: (usize, f32) = (9, 1.1);
+
+/// Up to [`BED`]`.0` flower spots around each of `centres`, none in `avoid`.
+fn flower_beds(rng: &mut Rng, centres: Vec<Vec2>, avoid: &[(Vec2, f32)]) -> Vec<Vec2> {
+    let (per_bed, radius) = BED;
+    let mut out = Vec::with_capacity(centres.len() * per_bed);
+    for c in centres {
+        for _ in 0..per_bed {
+            let (a, r) = (rng.range(0.0, TAU), radius * rng.range(0.0, 1.0).sqrt());
+            let at = c + Vec2::new(a.cos(), a.sin()) * r;
+            if avoid.iter().all(|(q, keep)| at.distance(*q) > *keep) {
+                out.push(at);
+            }
         }
     }
     out
