@@ -456,6 +456,30 @@ pub fn grass_tuft(blades: u32, height: f32, seed: u64) -> Result<MeshData, Conte
     Ok(out)
 }
 
+/// The two wind displacements of grass made by [`grass_tuft`]: per vertex, where a full gust
+/// along +x (first) and along +z (second) moves it. The offset grows with the square of the
+/// height up the blade (`uv.y` runs from 1 at the root to 0 at the tip), so roots stay put
+/// and tips move `tip` metres. Meant as two morph targets, blended by the wind's weights.
+/// ```
+/// use bevy_walkthrough::texturing::content::{grass_sway, grass_tuft};
+/// let g = grass_tuft(3, 0.3, 1).unwrap();
+/// let [x, z] = grass_sway(&g, 0.1);
+/// assert_eq!(x.len(), g.vertex_count());
+/// let (root, tip) = (g.uvs.iter().position(|uv| uv.y == 1.0).unwrap(), 6);
+/// assert_eq!(x[root].length(), 0.0);
+/// assert!((x[tip].x - 0.1).abs() < 1e-6 && z[tip].z == x[tip].x);
+/// ```
+pub fn grass_sway(grass: &MeshData, tip: f32) -> [Vec<Vec3>; 2] {
+    let bend = |axis: Vec3| {
+        grass
+            .uvs
+            .iter()
+            .map(|uv| axis * tip * (1.0 - uv.y).clamp(0.0, 1.0).powi(2))
+            .collect()
+    };
+    [bend(Vec3::X), bend(Vec3::Z)]
+}
+
 // ---------------------------------------------------------------------------------------------
 // A whole meadow
 // ---------------------------------------------------------------------------------------------

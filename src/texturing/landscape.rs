@@ -4,19 +4,23 @@
 //! [`ProceduralSky`] camera gets the generated sky as skybox and environment light, which is
 //! what the water reflects ("the water body can map the scene in the sky"). The water is
 //! blended over its bed ("the river bottom can be seen"), and [`Ripples`] scroll its normal
-//! map.
+//! map. The grass sways in the [`Wind`]: two morph targets (a gust along x and along z, from
+//! [`content::grass_sway`](super::content::grass_sway)) blended on the GPU by weights that
+//! change with time.
 //!
 //! Textures and materials are made once, when the first landscape or sky appears, and kept
 //! in [`LandscapeMaterials`].
 
 use bevy::light::{CascadeShadowConfigBuilder, GeneratedEnvironmentMapLight, Skybox};
 use bevy::math::Affine2;
+use bevy::mesh::morph::{MeshMorphWeights, MorphAttributes};
 use bevy::pbr::{DistanceFog, FogFalloff};
 use bevy::prelude::*;
 
 use super::content::{self, Meadow, Placement};
 use super::images::LandscapeTextures;
 use super::mesh::TexturingError;
+use super::mesh_data::MeshData;
 use super::plugin::TexturingSettings;
 use super::terrain::Terrain;
 use super::textures::sun_direction;
@@ -397,13 +401,19 @@ impl Spawner<'_, '_, '_> {
             &library.stone,
             &m.stone_placements,
         );
-        let grass = self.meshes.add(m.grass.build());
-        self.one(
+        let mut grass = m.grass.build();
+        grass.set_morph_targets(sway_targets(&m.grass));
+        let grass = self.meshes.add(grass);
+        let g = self.one(
             LandscapePart::Grass,
             grass,
             library.grass_blades.clone(),
             id,
         );
+        let calm = MeshMorphWeights::Value {
+            weights: vec![0.0; 2],
+        };
+        self.commands.entity(g).insert((Wind::default(), calm));
     }
 
     fn sun(&mut self) {
@@ -447,6 +457,70 @@ pub(super) fn add_sky(
             },
         ));
     }
+}
+
+/// How far a full gust moves a grass blade's tip, in metres.
+pub const GUST_TIP: f32 = 0.12;
+
+/// Sways a mesh with the two morph targets of
+/// [`content::grass_sway`](super::content::grass_sway) (a gust along x, one along z): their
+/// weights follow two slow waves of different periods, so the tips trace a wandering loop.
+/// The landscape puts it on its grass.
+/// ```
+/// use bevy_walkthrough::texturing::Wind;
+/// let calm = Wind { strength: 0.0, ..Default::default() };
+/// assert_eq!(calm.weights(12.5), [0.0, 0.0]);
+/// let w = Wind::default().weights(0.7);
+/// assert!(w[0].abs() <= 1.0 && w[1].abs() <= 1.0 && w != Wind::default().weights(1.9));
+/// ```
+#[derive(Component, Debug, Clone, Copy, PartialEq, Reflect)]
+#[reflect(Component, Default)]
+pub struct Wind {
+    /// Fraction of a full gust at the peaks (0 = calm).
+    pub strength: f32,
+    /// Seconds for one sway along x; the z sway takes 1.6 times as long.
+    pub period: f32,
+}
+
+impl Default for Wind {
+    fn default() -> Self {
+        Self {
+            strength: 0.6,
+            period: 2.8,
+        }
+    }
+}
+
+impl Wind {
+    /// The two morph weights at time `t` seconds: a steady lean along x plus a wave, and a
+    /// slower wave along z.
+    pub fn weights(&self, t: f32) -> [f32; 2] {
+        let phase = std::f32::consts::TAU * t / self.period.max(0.1);
+        [
+            self.strength * (0.4 + 0.6 * phase.sin()),
+            self.strength * 0.5 * (phase / 1.6).cos(),
+        ]
+    }
+}
+
+/// Sets the morph weights of every [`Wind`] entity from the elapsed time.
+pub(super) fn blow_wind(time: Res<Time>, mut swaying: Query<(&Wind, &mut MeshMorphWeights)>) {
+    let t = time.elapsed_secs_wrapped();
+    for (wind, mut weights) in &mut swaying {
+        *weights = MeshMorphWeights::Value {
+            weights: wind.weights(t).to_vec(),
+        };
+    }
+}
+
+/// The morph targets of [`content::grass_sway`](super::content::grass_sway), target after
+/// target as Bevy lays them out.
+fn sway_targets(grass: &MeshData) -> Vec<MorphAttributes> {
+    content::grass_sway(grass, GUST_TIP)
+        .into_iter()
+        .flatten()
+        .map(|d| MorphAttributes::new(d, Vec3::ZERO, Vec3::ZERO))
+        .collect()
 }
 
 /// Moves the normal maps of [`Ripples`] entities.

@@ -1,10 +1,10 @@
 //! [`TexturingPlugin`]: spawns [`Landscape`]s, gives [`ProceduralSky`] cameras the sky and
-//! animates [`Ripples`].
+//! animates [`Ripples`] and [`Wind`].
 
 use bevy::prelude::*;
 
 use super::landscape::{
-    self, Landscape, LandscapeMaterials, LandscapePart, ProceduralSky, Ripples,
+    self, Landscape, LandscapeMaterials, LandscapePart, ProceduralSky, Ripples, Wind,
 };
 
 /// The paper's III.C texture mapping in a Bevy app: the procedural landscape of Fig. 5, its
@@ -60,7 +60,7 @@ pub enum TexturingSystems {
     /// Makes the materials, spawns new landscapes, gives new sky cameras their sky
     /// ([`Update`]).
     Spawn,
-    /// Scrolls the water's normal maps ([`Update`]).
+    /// Scrolls the water's normal maps and sways the grass ([`Update`]).
     Animate,
 }
 
@@ -72,6 +72,7 @@ impl Plugin for TexturingPlugin {
             .register_type::<LandscapePart>()
             .register_type::<ProceduralSky>()
             .register_type::<Ripples>()
+            .register_type::<Wind>()
             .register_type::<LandscapeMaterials>()
             .configure_sets(
                 Update,
@@ -88,7 +89,8 @@ impl Plugin for TexturingPlugin {
             )
             .add_systems(
                 Update,
-                landscape::animate_ripples.in_set(TexturingSystems::Animate),
+                (landscape::animate_ripples, landscape::blow_wind)
+                    .in_set(TexturingSystems::Animate),
             );
     }
 }

@@ -6,6 +6,7 @@ use std::time::Duration;
 use bevy::asset::AssetPlugin;
 use bevy::image::ImagePlugin;
 use bevy::light::{GeneratedEnvironmentMapLight, Skybox};
+use bevy::mesh::morph::MeshMorphWeights;
 use bevy::mesh::{Indices, MeshPlugin, VertexAttributeValues};
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
@@ -16,8 +17,8 @@ use bevy_walkthrough::texturing::projection::{Grouping, PlanarMapping};
 use bevy_walkthrough::texturing::projective_uv::{FeaturePoint, ProjectiveH, fit_general};
 use bevy_walkthrough::texturing::terrain::{TerrainParams, pond, terrain};
 use bevy_walkthrough::texturing::{
-    Landscape, LandscapeGround, LandscapeMaterials, LandscapePart, LandscapeSpawned,
-    LatheMeshBuilder, ProceduralSky, Ripples, TexturingPlugin, TexturingSettings, mesh_data,
+    GUST_TIP, Landscape, LandscapeGround, LandscapeMaterials, LandscapePart, LandscapeSpawned,
+    LatheMeshBuilder, ProceduralSky, Ripples, TexturingPlugin, TexturingSettings, Wind, mesh_data,
     set_projective_uvs, with_box_uvs, with_patch_uvs,
 };
 use glam::{DVec2, DVec3};
@@ -422,6 +423,32 @@ fn a_landscape_spawns_every_fig5_piece_with_materials() {
         .unwrap()
         .uv_transform;
     assert_ne!(after, before.uv_transform, "the ripples move");
+
+    // The grass sways: two morph targets, one full displacement per vertex each, roots still,
+    // and weights that change from frame to frame.
+    let world = app.world_mut();
+    let mut grass = world.query_filtered::<(&Mesh3d, &MeshMorphWeights), With<Wind>>();
+    let (mesh, weights) = grass.single(world).unwrap();
+    let (mesh, before) = (mesh.0.clone(), weights.clone());
+    let mesh = world.resource::<Assets<Mesh>>().get(&mesh).unwrap();
+    let targets = mesh.morph_targets().expect("morph targets");
+    let vertices = mesh.count_vertices();
+    assert_eq!(targets.len(), 2 * vertices);
+    let tips = targets
+        .iter()
+        .map(|t| t.position.length())
+        .fold(0.0, f32::max);
+    assert!((tips - GUST_TIP).abs() < 1e-5, "tips move {tips}");
+    assert!(targets.iter().filter(|t| t.position == Vec3::ZERO).count() >= vertices / 4);
+    app.update();
+    let world = app.world_mut();
+    let after = grass.single(world).unwrap().1.clone();
+    let values = |w: &MeshMorphWeights| match w {
+        MeshMorphWeights::Value { weights } => weights.clone(),
+        MeshMorphWeights::Reference(_) => panic!("grass holds its own weights"),
+    };
+    assert_eq!(values(&after).len(), 2);
+    assert_ne!(values(&after), values(&before), "the grass sways");
 }
 
 #[test]
