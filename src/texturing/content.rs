@@ -520,16 +520,18 @@ pub struct Meadow {
     pub flowers: Vec<MeshData>,
     /// Where flowers stand.
     pub flower_placements: Vec<Placement>,
-    /// All grass tufts merged into one world-space mesh (vertex colours, double-sided).
-    pub grass: MeshData,
+    /// The grass tufts, merged into one mesh per patch of the ground (vertex colours,
+    /// double-sided).
+    pub grass: Vec<GrassPatch>,
     /// Stone pieces: `[vase, pillar]` (stone texture).
     pub stones: Vec<MeshData>,
     /// Where stone pieces stand.
     pub stone_placements: Vec<Placement>,
 }
 
-/// Lays out the walkthrough's meadow from `seed` (terrain 40 m, pond, 7 trees, 36 flowers,
-/// 260 grass tufts, a vase and two pillars by the water).
+/// Lays out the walkthrough's meadow from `seed` (terrain 40 m, pond, 7 trees, 14 flower
+/// beds, 1,000 grass tufts in patches of [`GRASS_PATCH`] metres, a vase and two pillars by
+/// the water).
 /// ```no_run
 /// let m = bevy_walkthrough::texturing::content::meadow(1).unwrap();
 /// assert_eq!(m.tree_placements.len(), 7);
@@ -583,15 +585,16 @@ pub fn meadow(seed: u64) -> Result<Meadow, ContentError> {
     let beds = scatter(&mut rng, 14, 14.0, 3.0, &shore);
     let flower_spots = flower_beds(&mut rng, beds, &shore);
     let flower_placements = place(&terrain, &flower_spots, flowers.len(), &mut rng, 0.8..1.3);
-    let mut grass = MeshData::default();
+    let mut tufts = Vec::new();
     for spot in scatter(&mut rng, 1000, 17.0, 0.5, &[(p.centre, p.radius * 0.9)]) {
         let mut tuft = grass_tuft(7, rng.range(0.2, 0.4), rng.next_u64())?;
         tuft.transform(Affine3A::from_rotation_translation(
             Quat::from_rotation_y(rng.range(0.0, TAU)),
             Vec3::new(spot.x, terrain.height_at(spot.x, spot.y) - 0.02, spot.y),
         ));
-        grass.append(&tuft);
+        tufts.push((spot, tuft));
     }
+    let grass = grass_patches(&terrain, tufts);
     let stones = vec![vase(0.7)?, pillar(2.6, 0.22)?];
     let by_water = |a: f32, r: f32| p.centre + Vec2::new(a.sin(), a.cos()) * r;
     let stone_spots = [
@@ -665,6 +668,52 @@ fn flower_beds(rng: &mut Rng, centres: Vec<Vec2>, avoid: &[(Vec2, f32)]) -> Vec<
         }
     }
     out
+}
+
+/// Edge length of a grass patch, metres.
+pub const GRASS_PATCH: f32 = 8.0;
+
+/// Tufts merged into one mesh per square patch of the ground.
+/// ```
+/// use bevy_walkthrough::texturing::content::{meadow, GRASS_PATCH};
+/// let m = meadow(1).unwrap();
+/// let p = &m.grass[0];
+/// // Vertices are relative to the patch centre and stay within the patch (plus a blade).
+/// assert!(p.mesh.positions.iter().all(|v| v.x.abs() <= GRASS_PATCH / 2.0 + 0.3));
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct GrassPatch {
+    /// Centre of the patch on the ground, in the meadow's space.
+    pub centre: Vec3,
+    /// The patch's tufts, relative to `centre`.
+    pub mesh: MeshData,
+}
+
+/// Groups world-space `tufts` (each with its ground spot) into [`GRASS_PATCH`] squares, in
+/// order of the squares along x, then z.
+fn grass_patches(terrain: &Terrain, tufts: Vec<(Vec2, MeshData)>) -> Vec<GrassPatch> {
+    let cell = |v: f32| (v / GRASS_PATCH).floor() as i32;
+    let mut cells: Vec<((i32, i32), MeshData)> = Vec::new();
+    for (spot, tuft) in tufts {
+        let key = (cell(spot.x), cell(spot.y));
+        match cells.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, mesh)) => mesh.append(&tuft),
+            None => cells.push((key, tuft)),
+        }
+    }
+    cells.sort_by_key(|(k, _)| *k);
+    cells
+        .into_iter()
+        .map(|((i, j), mut mesh)| {
+            let (x, z) = (
+                (i as f32 + 0.5) * GRASS_PATCH,
+                (j as f32 + 0.5) * GRASS_PATCH,
+            );
+            let centre = Vec3::new(x, terrain.height_at(x, z), z);
+            mesh.transform(Affine3A::from_translation(-centre));
+            GrassPatch { centre, mesh }
+        })
+        .collect()
 }
 
 fn place(
@@ -776,6 +825,9 @@ mod tests {
             assert!(Vec2::new(at.x, at.z).distance(p.centre) > p.radius);
             assert!((at.y - m.terrain.height_at(at.x, at.z)).abs() < 0.05);
         }
-        assert!(m.grass.is_consistent() && m.grass.vertex_count() > 1000);
+        assert!(m.grass.len() >= 9);
+        assert!(m.grass.iter().all(|p| p.mesh.is_consistent()));
+        let vertices: usize = m.grass.iter().map(|p| p.mesh.vertex_count()).sum();
+        assert!(vertices > 1000);
     }
 }

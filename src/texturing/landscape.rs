@@ -6,7 +6,7 @@
 //! blended over its bed ("the river bottom can be seen"), and [`Ripples`] scroll its normal
 //! map. The grass sways in the [`Wind`]: two morph targets (a gust along x and along z, from
 //! [`content::grass_sway`](super::content::grass_sway)) blended on the GPU by weights that
-//! change with time.
+//! change with time, each patch of grass a little after the one upwind.
 //!
 //! Textures and materials are made once, when the first landscape or sky appears, and kept
 //! in [`LandscapeMaterials`].
@@ -67,7 +67,7 @@ pub enum LandscapePart {
     Canopy,
     /// A flower.
     Flower,
-    /// All grass tufts (one mesh).
+    /// The grass tufts of one patch ([`content::GrassPatch`](super::content::GrassPatch)).
     Grass,
     /// A vase or a pillar.
     Stone,
@@ -401,19 +401,23 @@ impl Spawner<'_, '_, '_> {
             &library.stone,
             &m.stone_placements,
         );
-        let mut grass = m.grass.build();
-        grass.set_morph_targets(sway_targets(&m.grass));
-        let grass = self.meshes.add(grass);
-        let g = self.one(
-            LandscapePart::Grass,
-            grass,
-            library.grass_blades.clone(),
-            id,
-        );
-        let calm = MeshMorphWeights::Value {
-            weights: vec![0.0; 2],
-        };
-        self.commands.entity(g).insert((Wind::default(), calm));
+        for patch in &m.grass {
+            let mut grass = patch.mesh.build();
+            grass.set_morph_targets(sway_targets(&patch.mesh));
+            let grass = self.meshes.add(grass);
+            let at = Transform::from_translation(patch.centre);
+            let g = self.one(
+                LandscapePart::Grass,
+                grass,
+                library.grass_blades.clone(),
+                at,
+            );
+            let calm = MeshMorphWeights::Value {
+                weights: vec![0.0; 2],
+            };
+            let wind = Wind::default().arriving_at(patch.centre);
+            self.commands.entity(g).insert((wind, calm));
+        }
     }
 
     fn sun(&mut self) {
@@ -480,6 +484,8 @@ pub struct Wind {
     pub strength: f32,
     /// Seconds for one sway along x; the z sway takes 1.6 times as long.
     pub period: f32,
+    /// Seconds the waves take to arrive here, so that gusts roll across a field.
+    pub delay: f32,
 }
 
 impl Default for Wind {
@@ -487,15 +493,28 @@ impl Default for Wind {
         Self {
             strength: 0.6,
             period: 2.8,
+            delay: 0.0,
         }
     }
 }
 
+/// How fast gusts roll across the meadow along x, metres per second.
+pub const GUST_SPEED: f32 = 4.0;
+
 impl Wind {
+    /// This wind as it arrives at `at` (metres, in the landscape's space): delayed by the
+    /// time a gust takes to roll there along x at [`GUST_SPEED`].
+    pub fn arriving_at(self, at: Vec3) -> Self {
+        Self {
+            delay: at.x / GUST_SPEED,
+            ..self
+        }
+    }
+
     /// The two morph weights at time `t` seconds: a steady lean along x plus a wave, and a
     /// slower wave along z.
     pub fn weights(&self, t: f32) -> [f32; 2] {
-        let phase = std::f32::consts::TAU * t / self.period.max(0.1);
+        let phase = std::f32::consts::TAU * (t - self.delay) / self.period.max(0.1);
         [
             self.strength * (0.4 + 0.6 * phase.sin()),
             self.strength * 0.5 * (phase / 1.6).cos(),

@@ -51,8 +51,8 @@ pub mod textures;
 
 pub use images::{LandscapeTextures, sky_cubemap_image, texture_image};
 pub use landscape::{
-    GUST_TIP, Landscape, LandscapeGround, LandscapeMaterials, LandscapePart, LandscapeSpawned,
-    ProceduralSky, Ripples, Wind,
+    GUST_SPEED, GUST_TIP, Landscape, LandscapeGround, LandscapeMaterials, LandscapePart,
+    LandscapeSpawned, ProceduralSky, Ripples, Wind,
 };
 pub use mesh::{
     LatheMeshBuilder, TexturingError, mesh_data, set_projective_uvs, with_box_uvs, with_patch_uvs,

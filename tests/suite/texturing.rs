@@ -355,7 +355,7 @@ fn a_landscape_spawns_every_fig5_piece_with_materials() {
         (LandscapePart::Terrain, 1),
         (LandscapePart::PondBed, 1),
         (LandscapePart::Water, 1),
-        (LandscapePart::Grass, 1),
+        (LandscapePart::Grass, layout.grass.len()),
         (LandscapePart::Sun, 1),
         (LandscapePart::Trunk, trees),
         (LandscapePart::Canopy, trees),
@@ -424,31 +424,42 @@ fn a_landscape_spawns_every_fig5_piece_with_materials() {
         .uv_transform;
     assert_ne!(after, before.uv_transform, "the ripples move");
 
-    // The grass sways: two morph targets, one full displacement per vertex each, roots still,
-    // and weights that change from frame to frame.
-    let world = app.world_mut();
-    let mut grass = world.query_filtered::<(&Mesh3d, &MeshMorphWeights), With<Wind>>();
-    let (mesh, weights) = grass.single(world).unwrap();
-    let (mesh, before) = (mesh.0.clone(), weights.clone());
-    let mesh = world.resource::<Assets<Mesh>>().get(&mesh).unwrap();
-    let targets = mesh.morph_targets().expect("morph targets");
-    let vertices = mesh.count_vertices();
-    assert_eq!(targets.len(), 2 * vertices);
-    let tips = targets
-        .iter()
-        .map(|t| t.position.length())
-        .fold(0.0, f32::max);
-    assert!((tips - GUST_TIP).abs() < 1e-5, "tips move {tips}");
-    assert!(targets.iter().filter(|t| t.position == Vec3::ZERO).count() >= vertices / 4);
-    app.update();
-    let world = app.world_mut();
-    let after = grass.single(world).unwrap().1.clone();
+    // The grass sways: per patch, two morph targets, one full displacement per vertex each,
+    // roots still, and weights that change from frame to frame and from patch to patch.
     let values = |w: &MeshMorphWeights| match w {
         MeshMorphWeights::Value { weights } => weights.clone(),
         MeshMorphWeights::Reference(_) => panic!("grass holds its own weights"),
     };
-    assert_eq!(values(&after).len(), 2);
-    assert_ne!(values(&after), values(&before), "the grass sways");
+    let world = app.world_mut();
+    let mut grass = world.query_filtered::<(&Mesh3d, &MeshMorphWeights, &Transform), With<Wind>>();
+    let patches: Vec<_> = grass
+        .iter(world)
+        .map(|(m, w, t)| (m.0.clone(), values(w), t.translation))
+        .collect();
+    assert_eq!(patches.len(), layout.grass.len());
+    for (mesh, _, at) in &patches {
+        assert!(layout.grass.iter().any(|p| p.centre == *at));
+        let mesh = world.resource::<Assets<Mesh>>().get(mesh).unwrap();
+        let targets = mesh.morph_targets().expect("morph targets");
+        let vertices = mesh.count_vertices();
+        assert_eq!(targets.len(), 2 * vertices);
+        let tips = targets
+            .iter()
+            .map(|t| t.position.length())
+            .fold(0.0, f32::max);
+        assert!((tips - GUST_TIP).abs() < 1e-5, "tips move {tips}");
+        assert!(targets.iter().filter(|t| t.position == Vec3::ZERO).count() >= vertices / 4);
+    }
+    let before: Vec<Vec<f32>> = patches.into_iter().map(|(_, w, _)| w).collect();
+    assert!(before.iter().all(|w| w.len() == 2));
+    assert!(
+        before.iter().any(|w| *w != before[0]),
+        "gusts roll across the field"
+    );
+    app.update();
+    let world = app.world_mut();
+    let after: Vec<Vec<f32>> = grass.iter(world).map(|(_, w, _)| values(w)).collect();
+    assert_ne!(after, before, "the grass sways");
 }
 
 #[test]
