@@ -526,9 +526,17 @@ impl Wind {
 pub(super) fn blow_wind(time: Res<Time>, mut swaying: Query<(&Wind, &mut MeshMorphWeights)>) {
     let t = time.elapsed_secs_wrapped();
     for (wind, mut weights) in &mut swaying {
-        *weights = MeshMorphWeights::Value {
-            weights: wind.weights(t).to_vec(),
-        };
+        let now = wind.weights(t);
+        match &mut *weights {
+            MeshMorphWeights::Value { weights } if weights.len() == now.len() => {
+                weights.copy_from_slice(&now);
+            }
+            other => {
+                *other = MeshMorphWeights::Value {
+                    weights: now.to_vec(),
+                }
+            }
+        }
     }
 }
 

@@ -203,8 +203,9 @@ impl Footprint {
         {
             return search.distance();
         }
+        let first = first as usize;
         for f in owners.iter().flat_map(|&p| self.face_lists.of(p)) {
-            if search.offer(&self.faces[f]) {
+            if f != first && search.offer(&self.faces[f]) {
                 break;
             }
         }
@@ -352,7 +353,7 @@ impl Nearest {
         self.best.is_finite()
     }
 
-    /// The distance found (infinite when no triangle was offered).
+    /// The distance found (infinite when no triangle was tested).
     #[inline]
     fn distance(&self) -> f32 {
         self.reach

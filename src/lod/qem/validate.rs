@@ -288,8 +288,9 @@ impl Collapser<'_> {
             worst = worst.max(fp.star_to_input(star.centroid(t), &owners, first, worst));
             if spokes {
                 let s = ids.iter().position(|&p| p == k || p == r).unwrap_or(0);
-                let [a, b] = [s, NEXT[s]].map(|i| star.corners(t)[i]);
-                worst = worst.max(fp.star_to_input((a + b) * 0.5, &owners, first, worst));
+                let tri = star.corners(t);
+                let mid = (tri[s] + tri[NEXT[s]]) * 0.5;
+                worst = worst.max(fp.star_to_input(mid, &owners, first, worst));
             }
         }
         (self.s.star, self.s.star_ids) = (star, corners);
