@@ -13,18 +13,19 @@
 //! 3. **Validate** (`Collapser::try_collapse`, checks in [`super::validate`]), cheapest test
 //!    first: the edge must have one or two triangles (and two unless both ends are on the
 //!    border), must not remove a whole component or overshoot the target, must satisfy the
-//!    link condition (no non-manifold edge, no duplicate triangle), must map the removed
-//!    point's wedges onto the kept point's (seams stay closed), and no moved triangle may flip
-//!    or become degenerate. Then the collapse's deviation from the input surface (measured
-//!    against the footprints of [`super::footprint`]) is compared with the quadric cost; a
-//!    collapse that would move the surface further than its quadric says goes back on the
-//!    queue at the larger cost.
-//! 4. **Collapse and re-cost** (`Collapser::perform`): the edge's triangles die, the removed
-//!    point's corners move to the kept point (one relink of the corner lists of
-//!    [`super::corners`]), the quadrics and footprints merge, both stamps change, and each
-//!    edge around the kept point is evaluated once and queued. A rejected edge comes back
-//!    this way when one of its points changes; edges rejected because of a neighbour are
-//!    retried by a fresh seed when the queue runs dry short of the target.
+//!    link condition (no non-manifold edge, no duplicate triangle: a bubble glued onto
+//!    non-manifold edges folds into one face), must map the removed point's wedges onto the
+//!    kept point's (seams stay closed), and no moved triangle may flip or become degenerate.
+//!    Then the collapse's deviation from the input surface (measured against the footprints
+//!    of [`super::footprint`]) is compared with the quadric cost; a collapse that would move
+//!    the surface further than its quadric says goes back on the queue at the larger cost.
+//! 4. **Collapse and re-cost** (`Collapser::perform`): the edge's triangles (and a folded
+//!    bubble's spare face) die, the removed point's corners move to the kept point (one
+//!    relink of the corner lists of [`super::corners`]), the quadrics and footprints merge,
+//!    both stamps change, and each edge around the kept point is evaluated once and queued.
+//!    A rejected edge comes back this way when one of its points changes; edges rejected
+//!    because of a neighbour are retried by a fresh seed when the queue runs dry short of
+//!    the target.
 //!
 //! Placement: with [`Placement::Optimal`] a free edge (both ends interior, or both on the
 //! border) goes to the minimiser of the summed quadric, falling back to the best of the two
@@ -449,10 +450,10 @@ impl<'a> Collapser<'a> {
         if c.free && !self.attrs.is_empty() {
             self.blend_attributes(c);
         }
-        for &t in self.s.shared() {
+        for &t in self.s.shared().iter().chain(&self.s.fold) {
             self.m.corners.tris[t as usize][0] = DEAD;
         }
-        self.live -= self.s.shared_len;
+        self.live -= self.s.shared_len + usize::from(self.s.fold.is_some());
         let (ck, cr) = (
             std::mem::take(&mut self.s.ck),
             std::mem::take(&mut self.s.cr),

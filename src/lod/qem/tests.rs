@@ -136,6 +136,65 @@ fn tetrahedron_cannot_go_below_four_faces() {
     }
 }
 
+/// Each undirected edge of `mesh` (by index) with its triangle count.
+fn edge_counts(mesh: &MeshData) -> std::collections::HashMap<(u32, u32), usize> {
+    let mut edges = std::collections::HashMap::new();
+    for t in mesh.indices.chunks_exact(3) {
+        for i in 0..3 {
+            let (a, b) = (t[i], t[(i + 1) % 3]);
+            *edges.entry((a.min(b), a.max(b))).or_insert(0) += 1;
+        }
+    }
+    edges
+}
+
+#[test]
+fn a_bubble_on_non_manifold_edges_folds_into_one_face() {
+    // Three triangles around a triangular hole k, a, b (facing +z), and a closed tetrahedron
+    // whose bottom face fills the hole from below: every edge of the hole has three
+    // triangles. Collapsing the apex doubles a face; one copy goes, the one facing +z stays.
+    let (k, a, b, r) = (0, 1, 2, 3);
+    let mesh = MeshData {
+        positions: vec![
+            Vec3::ZERO,
+            Vec3::X,
+            Vec3::Y,
+            Vec3::new(0.3, 0.3, 0.1),
+            Vec3::new(0.5, -1.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(-1.0, 0.5, 0.0),
+        ],
+        indices: vec![
+            a, k, 4, b, a, 5, k, b, 6, k, b, a, k, a, r, a, b, r, b, k, r,
+        ],
+        ..Default::default()
+    };
+    assert!(edge_counts(&mesh).values().filter(|&&n| n == 3).count() == 3);
+    for o in both_placements() {
+        let out = simplify(
+            &mesh,
+            &SimplifyOptions {
+                target_triangles: 4,
+                boundary: BoundaryMode::Lock,
+                ..o
+            },
+        )
+        .unwrap();
+        assert_eq!(out.triangles, 4, "{:?}", out.stop);
+        assert_valid(&out.mesh);
+        assert!(edge_counts(&out.mesh).values().all(|&n| n <= 2));
+        let p = &out.mesh.positions;
+        for t in out.mesh.indices.chunks_exact(3) {
+            let [x, y, z] = [0, 1, 2].map(|i| p[t[i] as usize]);
+            assert!((y - x).cross(z - x).z > 0.0, "a face turned down: {t:?}");
+            assert!(
+                [x, y, z].iter().all(|q| q.z == 0.0),
+                "the apex stayed: {t:?}"
+            );
+        }
+    }
+}
+
 #[test]
 fn a_box_does_not_vanish_and_keeps_outward_faces() {
     let mesh = cube(4);

@@ -8,7 +8,9 @@
 //!    whole component or overshoot the target count.
 //! 2. **Link condition**: gather `k`'s corners; the points adjacent to both ends must be
 //!    exactly the opposite corners of the edge's triangles (otherwise an edge would get three
-//!    triangles), and no triangle of `r` may become a copy of one of `k`'s.
+//!    triangles), and no triangle of `r` may become a copy of one of `k`'s, except where the
+//!    collapse folds a *bubble* (a tetrahedron glued onto non-manifold edges) flat: then one
+//!    of the two copies dies with the edge's triangles (`Collapser::fold_copy`).
 //! 3. **Seams** (`map_wedges`): every wedge of `r` must have exactly one counterpart at `k`
 //!    across the edge's triangles, so that seams slide along themselves and never tear.
 //! 4. **Geometry** (`flips`): every triangle that moves keeps its orientation within
@@ -45,6 +47,11 @@ pub(super) struct Scratch {
     pub(super) ck: Vec<u32>,
     /// Live corners of the removed point.
     pub(super) cr: Vec<u32>,
+    /// Live corners of a third point (see `Collapser::fold_copy`).
+    around: Vec<u32>,
+    /// A triangle that dies with the edge's: one of two copies the collapse makes (see
+    /// `Collapser::fold_copy`).
+    pub(super) fold: Option<u32>,
     /// Triangles of the edge.
     pub(super) shared: [u32; MAX_SHARED],
     /// How many of `shared` are used.
@@ -68,6 +75,8 @@ impl Scratch {
         Self {
             ck: Vec::new(),
             cr: Vec::new(),
+            around: Vec::new(),
+            fold: None,
             shared: [0; MAX_SHARED],
             shared_len: 0,
             mark: vec![0; points],
@@ -132,12 +141,16 @@ impl Collapser<'_> {
         let mut ck = std::mem::take(&mut self.s.ck);
         self.m.corners.gather(k, &mut ck);
         self.s.ck = ck;
-        self.s.cr.len() + self.s.ck.len() != 2 * e && self.link_condition(k, r)
+        self.s.fold = None;
+        self.s.cr.len() + self.s.ck.len() != 2 * e
+            && self.link_condition(k, r)
+            && self.live - e - usize::from(self.s.fold.is_some()) >= self.goal.target_triangles
     }
 
     /// The common neighbours of `k` and `r` must be the opposite corners of the edge's
     /// triangles, or points where a border edge of `k` and a border edge of `r` zip into one
-    /// manifold edge; and no triangle of `r` may turn into a copy of a triangle of `k`.
+    /// manifold edge; and no triangle of `r` may turn into a copy of a triangle of `k`
+    /// (unless it folds a bubble, see [`Collapser::fold_copy`]).
     fn link_condition(&mut self, k: u32, r: u32) -> bool {
         let near = self.s.next_epoch();
         let (common, seen) = (near + 1, near + 2);
@@ -159,19 +172,89 @@ impl Collapser<'_> {
         if count > self.s.shared_len && !self.extra_neighbours_zip(k, r, common, seen) {
             return false;
         }
-        let c = &self.m.corners;
-        let mark = &self.s.mark;
-        self.s.cr.iter().all(|&x| {
-            let [a, b] = c.others(x);
+        let cr = std::mem::take(&mut self.s.cr);
+        let ok = cr.iter().all(|&x| {
+            let [a, b] = self.m.corners.others(x);
             let both = |m: u32| m == common || m == seen;
-            if a == k || b == k || !both(mark[a as usize]) || !both(mark[b as usize]) {
-                return true;
+            let mark = &self.s.mark;
+            a == k || b == k || !both(mark[a as usize]) || !both(mark[b as usize]) || {
+                self.fold_copy(k, r, &cr, x)
             }
-            !self.s.ck.iter().any(|&y| {
-                let o = c.tris[tri_of(y)];
-                o.contains(&a) && o.contains(&b)
-            })
-        })
+        });
+        self.s.cr = cr;
+        ok
+    }
+
+    /// Whether the triangle (`r`, `a`, `b`) of `r`'s corner `x` (one of `cr`) may turn into
+    /// (`k`, `a`, `b`): always, unless `k` has a triangle on `a` and `b` already, which the
+    /// collapse would double.
+    ///
+    /// Such a copy arises where a closed tetrahedron (`k`, `r`, `a`, `b`) sits on a surface
+    /// whose own triangles also meet at the edges of (`k`, `a`, `b`): a *bubble* glued onto
+    /// non-manifold edges (beetle.obj has them, and simplifying its fins makes more). The
+    /// collapse folds the bubble flat, and one of the two copies, which cover the same points,
+    /// is removed with the edge's triangles ([`Scratch::fold`]): the one whose winding on
+    /// `a`–`b` agrees less with the surface's triangles there. Allowed only when each edge
+    /// of the copy keeps at least two triangles, so a lone tetrahedron never flattens (its
+    /// edges would become borders); at most one copy per collapse.
+    fn fold_copy(&mut self, k: u32, r: u32, cr: &[u32], x: u32) -> bool {
+        let c = &self.m.corners;
+        let [a, b] = c.others(x);
+        let Some(y) = self.s.ck.iter().copied().find(|&y| {
+            let o = c.others(y);
+            o.contains(&a) && o.contains(&b)
+        }) else {
+            return true;
+        };
+        // Triangles left on k–p: k's own without r and r's without k (which include both
+        // copies, one of which goes).
+        let on_spoke = |p: u32| {
+            let with = |corners: &[u32], not: u32| {
+                corners
+                    .iter()
+                    .filter(|&&z| {
+                        let o = c.others(z);
+                        o.contains(&p) && !o.contains(&not)
+                    })
+                    .count()
+            };
+            with(&self.s.ck, r) + with(cr, k)
+        };
+        if self.s.fold.is_some() || on_spoke(a) < 3 || on_spoke(b) < 3 {
+            return false;
+        }
+        // The other triangles on a–b, and how many of them run a → b, the way x does.
+        let mut around = std::mem::take(&mut self.s.around);
+        self.m.corners.gather(a, &mut around);
+        let c = &self.m.corners;
+        let (mut others, mut along_x) = (0, 0);
+        for &z in &around {
+            let t = tri_of(z);
+            if t == tri_of(x) || t == tri_of(y) {
+                continue;
+            }
+            match c.others(z) {
+                [n, _] if n == b => along_x += 1,
+                [_, p] if p == b => {}
+                _ => continue,
+            }
+            others += 1;
+        }
+        self.s.around = around;
+        if others == 0 {
+            return false;
+        }
+        // y runs b → a when it is the reverse of x's copy, a → b when it is the same.
+        let along_y = if c.others(y) == [b, a] {
+            others - along_x
+        } else {
+            along_x
+        };
+        // A copy agrees with a triangle on a–b that runs the other way; the kept one (y,
+        // which does not move, on a tie) is the one more triangles agree with.
+        let keep_x = others - along_x > others - along_y;
+        self.s.fold = Some(tri_of(if keep_x { y } else { x }) as u32);
+        true
     }
 
     /// Whether every common neighbour of `k` and `r` that is not an opposite corner of the
@@ -232,7 +315,7 @@ impl Collapser<'_> {
         corners.iter().any(|&x| {
             let t = tri_of(x);
             let tri = self.m.corners.tris[t];
-            if tri.contains(&other) {
+            if tri.contains(&other) || self.s.fold == Some(t as u32) {
                 return false;
             }
             let s = slot_of(x);
@@ -257,7 +340,7 @@ impl Collapser<'_> {
         let mut moved = 0;
         for (i, &x) in self.s.cr.iter().chain(&self.s.ck).enumerate() {
             let ids = self.m.corners.tris[tri_of(x)];
-            if ids.contains(&k) && ids.contains(&r) {
+            if (ids.contains(&k) && ids.contains(&r)) || self.s.fold == Some(tri_of(x) as u32) {
                 continue;
             }
             let at = |p: u32| {
