@@ -185,7 +185,8 @@ fn box_distance2(p: Vec3, min: Vec3, max: Vec3) -> f32 {
 }
 
 /// Closest point to `p` on the triangle `t` (Ericson, Real-Time Collision Detection 5.1.5);
-/// degenerate triangles fall back to their edges.
+/// degenerate triangles fall back to their edges. The one point-to-triangle routine of the
+/// crate: the simplifier's footprint searches use it too ([`point_triangle_distance2`]).
 ///
 /// ```
 /// use bevy_walkthrough::lod::metrics::closest_on_triangle;
@@ -196,18 +197,10 @@ fn box_distance2(p: Vec3, min: Vec3, max: Vec3) -> f32 {
 /// let s = [Vec3::ZERO, Vec3::X, Vec3::X];
 /// assert_eq!(closest_on_triangle(Vec3::new(0.5, 1.0, 0.0), &s), Vec3::new(0.5, 0.0, 0.0));
 /// ```
+#[inline]
 pub fn closest_on_triangle(p: Vec3, t: &[Vec3; 3]) -> Vec3 {
     let [a, b, c] = *t;
-    let (ab, ac) = (b - a, c - a);
-    let n2 = ab.cross(ac).length_squared();
-    if n2 <= 1e-12 * (ab.length_squared() * ac.length_squared()).max(f32::MIN_POSITIVE) {
-        return [(a, b), (b, c), (c, a)]
-            .into_iter()
-            .map(|(s, e)| closest_on_segment(p, s, e))
-            .min_by(|x, y| p.distance_squared(*x).total_cmp(&p.distance_squared(*y)))
-            .unwrap_or(a);
-    }
-    let ap = p - a;
+    let (ab, ac, ap) = (b - a, c - a, p - a);
     let (d1, d2) = (ab.dot(ap), ac.dot(ap));
     if d1 <= 0.0 && d2 <= 0.0 {
         return a;
@@ -234,8 +227,30 @@ pub fn closest_on_triangle(p: Vec3, t: &[Vec3; 3]) -> Vec3 {
     if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
         return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
     }
-    let denom = 1.0 / (va + vb + vc);
-    a + ab * (vb * denom) + ac * (vc * denom)
+    // The sum is |ab × ac|²: a (nearly) degenerate triangle has no inside to project onto.
+    let sum = va + vb + vc;
+    if sum <= 1e-12 * (ab.length_squared() * ac.length_squared()).max(f32::MIN_POSITIVE) {
+        return [(a, b), (b, c), (c, a)]
+            .into_iter()
+            .map(|(s, e)| closest_on_segment(p, s, e))
+            .min_by(|x, y| p.distance_squared(*x).total_cmp(&p.distance_squared(*y)))
+            .unwrap_or(a);
+    }
+    a + ab * (vb / sum) + ac * (vc / sum)
+}
+
+/// Squared distance from `p` to the triangle `t` (see [`closest_on_triangle`]).
+///
+/// ```
+/// use bevy_walkthrough::lod::metrics::point_triangle_distance2;
+/// use glam::Vec3;
+/// let t = [Vec3::ZERO, Vec3::X, Vec3::Y];
+/// assert!((point_triangle_distance2(Vec3::new(0.2, 0.2, 3.0), &t) - 9.0).abs() < 1e-5);
+/// assert!((point_triangle_distance2(Vec3::new(-1.0, -1.0, 0.0), &t) - 2.0).abs() < 1e-6);
+/// ```
+#[inline]
+pub fn point_triangle_distance2(p: Vec3, t: &[Vec3; 3]) -> f32 {
+    p.distance_squared(closest_on_triangle(p, t))
 }
 
 fn closest_on_segment(p: Vec3, a: Vec3, b: Vec3) -> Vec3 {
@@ -743,6 +758,15 @@ mod tests {
         assert!((q - Vec3::new(1.0, 1.0, 0.0)).length() < 1e-6, "{q}");
         let q = closest_on_triangle(Vec3::new(0.5, 0.5, -4.0), &t);
         assert!((q - Vec3::new(0.5, 0.5, 0.0)).length() < 1e-6);
+        // Degenerate triangles: three points on a line, and one point three times.
+        let line = [Vec3::ZERO, Vec3::X, Vec3::X * 2.0];
+        let q = closest_on_triangle(Vec3::new(1.5, 1.0, 0.0), &line);
+        assert!((q - Vec3::new(1.5, 0.0, 0.0)).length() < 1e-6, "{q}");
+        let dot = [Vec3::ONE; 3];
+        assert_eq!(
+            point_triangle_distance2(Vec3::new(1.0, 1.0, 3.0), &dot),
+            4.0
+        );
     }
 
     #[test]

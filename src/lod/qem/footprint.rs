@@ -29,6 +29,8 @@
 
 use glam::Vec3;
 
+use crate::lod::metrics::point_triangle_distance2;
+
 /// End of a list.
 pub const NO_ITEM: u32 = u32::MAX;
 
@@ -339,7 +341,7 @@ impl Nearest {
         if self.probe.distance_squared(t.centroid) > lim * lim {
             return false;
         }
-        let d = point_triangle_distance2(self.probe, t.corners);
+        let d = point_triangle_distance2(self.probe, &t.corners);
         if d < self.best {
             self.best = d;
             self.reach = d.sqrt();
@@ -360,65 +362,9 @@ impl Nearest {
     }
 }
 
-/// Squared distance from `p` to the triangle `t` (Ericson, Real-Time Collision Detection
-/// 5.1.5).
-///
-/// ```
-/// use bevy_walkthrough::lod::qem::footprint::point_triangle_distance2;
-/// use glam::Vec3;
-/// let t = [Vec3::ZERO, Vec3::X, Vec3::Y];
-/// assert!((point_triangle_distance2(Vec3::new(0.2, 0.2, 3.0), t) - 9.0).abs() < 1e-5);
-/// ```
-pub fn point_triangle_distance2(p: Vec3, t: [Vec3; 3]) -> f32 {
-    let [a, b, c] = t;
-    let (ab, ac, ap) = (b - a, c - a, p - a);
-    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
-    if d1 <= 0.0 && d2 <= 0.0 {
-        return ap.length_squared();
-    }
-    let bp = p - b;
-    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
-    if d3 >= 0.0 && d4 <= d3 {
-        return bp.length_squared();
-    }
-    let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        return p.distance_squared(a + ab * (d1 / (d1 - d3)));
-    }
-    let cp = p - c;
-    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
-    if d6 >= 0.0 && d5 <= d6 {
-        return cp.length_squared();
-    }
-    let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        return p.distance_squared(a + ac * (d2 / (d2 - d6)));
-    }
-    let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        return p.distance_squared(b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))));
-    }
-    let sum = va + vb + vc;
-    if sum.abs() <= f32::MIN_POSITIVE {
-        return ap
-            .length_squared()
-            .min(bp.length_squared())
-            .min(cp.length_squared());
-    }
-    p.distance_squared(a + ab * (vb / sum) + ac * (vc / sum))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn point_triangle_distance_covers_regions() {
-        let t = [Vec3::ZERO, Vec3::X, Vec3::Y];
-        assert!((point_triangle_distance2(Vec3::new(0.2, 0.2, 3.0), t) - 9.0).abs() < 1e-5);
-        assert!((point_triangle_distance2(Vec3::new(-1.0, -1.0, 0.0), t) - 2.0).abs() < 1e-6);
-        assert!((point_triangle_distance2(Vec3::new(1.0, 1.0, 0.0), t) - 0.5).abs() < 1e-6);
-    }
 
     #[test]
     fn footprints_partition_the_input_through_merges() {
