@@ -8,20 +8,25 @@
 //! 2. **Start**: once the mesh asset is loaded, it is read into [`MeshData`] and
 //!    [`build_chain`] runs as a task (no frame hitch).
 //! 3. **Finish**: a finished chain becomes mesh assets; level 0 stays on the entity, levels 1..
-//!    are spawned as children carrying the same material and skin; each gets the
+//!    are spawned as children carrying the same material, skin and morph targets; each gets the
 //!    [`VisibilityRange`] in which its measured error covers at most [`AutoLod::pixel_error`]
 //!    pixels ([`LodView`] gives the field of view and viewport height).
 //! 4. **Stats**: [`LodStats`] reports progress and triangles drawn against full detail.
+//!
+//! And in [`PostUpdate`] ([`LodSystems::FollowMorphWeights`]), after the game has set them, the
+//! levels of a morphing mesh take on its [`MeshMorphWeights`], so that they sway, blink or
+//! talk with it.
 
 use std::ops::Range;
 
 use bevy::camera::visibility::VisibilityRange;
+use bevy::mesh::morph::MeshMorphWeights;
 use bevy::mesh::skinning::SkinnedMesh;
 use bevy::prelude::*;
 use bevy::tasks::{AsyncComputeTaskPool, Task, futures::check_ready};
 
 use super::chain::{ChainOptions, LodChain, build_chain};
-use super::convert::{bevy_mesh, mesh_data};
+use super::convert::{bevy_mesh, carry_morph_targets, mesh_data};
 use super::metrics::SampleOptions;
 use super::qem::MeshData;
 
@@ -124,8 +129,10 @@ pub struct LodTask(Task<Result<LodChain, String>>);
 /// System sets of [`LodPlugin`].
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum LodSystems {
-    /// Propagates, starts and finishes chains, then updates [`LodStats`].
+    /// Propagates, starts and finishes chains, then updates [`LodStats`] (in [`Update`]).
     Generate,
+    /// Copies each morphing mesh's [`MeshMorphWeights`] to its levels (in [`PostUpdate`]).
+    FollowMorphWeights,
 }
 
 /// Automatic runtime LOD (paper III.F): see the module docs.
@@ -152,6 +159,10 @@ impl Plugin for LodPlugin {
                 (propagate, start, finish, stats)
                     .chain()
                     .in_set(LodSystems::Generate),
+            )
+            .add_systems(
+                PostUpdate,
+                follow_morph_weights.in_set(LodSystems::FollowMorphWeights),
             );
     }
 }
@@ -210,6 +221,7 @@ type Running = (
     &'static Mesh3d,
     Option<&'static MeshMaterial3d<StandardMaterial>>,
     Option<&'static SkinnedMesh>,
+    Option<&'static MeshMorphWeights>,
 );
 
 /// Turns finished chains into level entities.
@@ -219,7 +231,7 @@ fn finish(
     mut meshes: ResMut<Assets<Mesh>>,
     view: Res<LodView>,
 ) {
-    for (entity, mut task, lod, mesh, material, skin) in &mut tasks {
+    for (entity, mut task, lod, mesh, material, skin, morph) in &mut tasks {
         let Some(result) = check_ready(&mut task.0) else {
             continue;
         };
@@ -231,7 +243,19 @@ fn finish(
                 continue;
             }
         };
-        let usage = meshes.get(&mesh.0).map_or(default(), |m| m.asset_usage);
+        let source = meshes.get(&mesh.0);
+        let usage = source.map_or(default(), |m| m.asset_usage);
+        let level_meshes: Vec<(Mesh, bool)> = chain
+            .levels
+            .iter()
+            .skip(1)
+            .map(|level| {
+                let mut m = bevy_mesh(&level.mesh, usage);
+                let morphs =
+                    source.is_some_and(|s| carry_morph_targets(s, &mut m, &level.source_vertex));
+                (m, morphs)
+            })
+            .collect();
         let distances =
             chain.transition_distances(lod.pixel_error, view.fov_y, view.viewport_height);
         let ranges = visibility_ranges(&distances, lod.fade);
@@ -240,8 +264,9 @@ fn finish(
             triangles: vec![chain.levels[0].triangles],
             errors: vec![0.0],
         };
-        for (i, level) in chain.levels.iter().enumerate().skip(1) {
-            let handle = meshes.add(bevy_mesh(&level.mesh, usage));
+        let levels = chain.levels.iter().skip(1).zip(level_meshes);
+        for (i, (level, (level_mesh, morphs))) in (1..).zip(levels) {
+            let handle = meshes.add(level_mesh);
             let mut child = commands.spawn((
                 Mesh3d(handle),
                 ranges[i].clone(),
@@ -253,6 +278,9 @@ fn finish(
             }
             if let Some(s) = skin {
                 child.insert(s.clone());
+            }
+            if let Some(w) = morph.filter(|_| morphs) {
+                child.insert(w.clone());
             }
             group.levels.push(child.id());
             group.triangles.push(level.triangles);
@@ -316,6 +344,29 @@ pub fn visibility_ranges(distances: &[f32], fade: f32) -> Vec<VisibilityRange> {
         start = end;
     }
     ranges
+}
+
+/// Gives the levels of every mesh whose [`MeshMorphWeights`] changed the same weights.
+fn follow_morph_weights(
+    sources: Query<(&MeshMorphWeights, &LodGroup), Changed<MeshMorphWeights>>,
+    mut levels: Query<&mut MeshMorphWeights, (With<LodMember>, Without<LodGroup>)>,
+) {
+    for (weights, group) in &sources {
+        for &e in group.levels.iter().skip(1) {
+            let Ok(mut level) = levels.get_mut(e) else {
+                continue;
+            };
+            match (&mut *level, weights) {
+                (
+                    MeshMorphWeights::Value { weights: to },
+                    MeshMorphWeights::Value { weights: from },
+                ) if to.len() == from.len() => {
+                    to.copy_from_slice(from);
+                }
+                _ => *level = weights.clone(),
+            }
+        }
+    }
 }
 
 /// Counts progress and the triangles drawn.

@@ -406,6 +406,102 @@ fn plugin_turns_a_mesh_entity_into_lod_children_with_visibility_ranges() {
 }
 
 #[test]
+fn levels_keep_morph_targets_and_follow_the_weights() {
+    use bevy::mesh::Mesh;
+    use bevy::mesh::morph::{MeshMorphWeights, MorphAttributes};
+    use bevy::prelude::*;
+    use bevy_walkthrough::lod::{AutoLod, LodGroup};
+
+    let mut app = lod_app("lod_plugin_morph");
+    // Two targets: one inflates the sphere by a tenth, one shifts it along x.
+    let mut full = lod_test_mesh();
+    let positions: Vec<Vec3> = match full.attribute(Mesh::ATTRIBUTE_POSITION) {
+        Some(bevy::mesh::VertexAttributeValues::Float32x3(p)) => {
+            p.iter().copied().map(Vec3::from).collect()
+        }
+        _ => unreachable!("ico spheres have Float32x3 positions"),
+    };
+    let shift = MorphAttributes::new(Vec3::X * 0.2, Vec3::ZERO, Vec3::ZERO);
+    let inflate = positions
+        .iter()
+        .map(|&p| MorphAttributes::new(p * 0.1, Vec3::ZERO, Vec3::ZERO));
+    let targets: Vec<MorphAttributes> = inflate
+        .chain(std::iter::repeat_n(shift, positions.len()))
+        .collect();
+    full.set_morph_targets(targets.clone());
+    full.set_morph_target_names(vec!["inflate".into(), "shift".into()]);
+    let handle = app.world_mut().resource_mut::<Assets<Mesh>>().add(full);
+    let calm = MeshMorphWeights::Value {
+        weights: vec![0.0, 0.0],
+    };
+    let root = app
+        .world_mut()
+        .spawn((Mesh3d(handle), AutoLod::default(), calm))
+        .id();
+    crate::app::run_until(&mut app, 2000, |w| w.get::<LodGroup>(root).is_some());
+    app.update();
+
+    let inflations: std::collections::HashSet<[u32; 3]> = targets[..positions.len()]
+        .iter()
+        .map(|t| t.position.to_array().map(f32::to_bits))
+        .collect();
+    let world = app.world();
+    let group = world.get::<LodGroup>(root).unwrap().clone();
+    assert!(group.levels.len() >= 3);
+    let meshes = world.resource::<Assets<Mesh>>();
+    for &e in &group.levels[1..] {
+        let mesh = meshes.get(&world.get::<Mesh3d>(e).unwrap().0).unwrap();
+        let n = mesh.count_vertices();
+        let level_targets = mesh.morph_targets().expect("the level keeps the targets");
+        assert_eq!(level_targets.len(), 2 * n);
+        assert_eq!(mesh.morph_target_names().unwrap(), ["inflate", "shift"]);
+        let Some(bevy::mesh::VertexAttributeValues::Float32x3(level_positions)) =
+            mesh.attribute(Mesh::ATTRIBUTE_POSITION)
+        else {
+            panic!("level positions");
+        };
+        let at = |i: usize| Vec3::from(level_positions[i]);
+        let indices: Vec<usize> = mesh.indices().unwrap().iter().collect();
+        let longest_edge = indices
+            .chunks_exact(3)
+            .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+            .map(|(a, b)| at(a).distance(at(b)))
+            .fold(0.0, f32::max);
+        for (v, p) in level_positions.iter().enumerate() {
+            let inflate = level_targets[v].position;
+            // Each vertex inflates as one input vertex did: by a tenth of the position of a
+            // point less than an edge away.
+            assert!(inflations.contains(&inflate.to_array().map(f32::to_bits)));
+            let off = (inflate - Vec3::from(*p) * 0.1).length();
+            assert!(off < 0.1 * longest_edge, "vertex {v} of {n}: {off}");
+            assert_eq!(level_targets[n + v], shift);
+        }
+    }
+    let weights_of = |app: &App, e: Entity| match app.world().get::<MeshMorphWeights>(e) {
+        Some(MeshMorphWeights::Value { weights }) => weights.clone(),
+        other => panic!("level {e} has morph weights {other:?}"),
+    };
+    assert!(
+        group.levels[1..]
+            .iter()
+            .all(|&e| weights_of(&app, e) == [0.0, 0.0])
+    );
+    app.world_mut()
+        .entity_mut(root)
+        .insert(MeshMorphWeights::Value {
+            weights: vec![0.5, 1.0],
+        });
+    app.update();
+    for &e in &group.levels[1..] {
+        assert_eq!(
+            weights_of(&app, e),
+            [0.5, 1.0],
+            "the levels follow the weights"
+        );
+    }
+}
+
+#[test]
 fn plugin_reaches_meshes_below_a_scene_root() {
     use bevy::mesh::Mesh;
     use bevy::prelude::*;
