@@ -456,28 +456,55 @@ pub fn grass_tuft(blades: u32, height: f32, seed: u64) -> Result<MeshData, Conte
     Ok(out)
 }
 
-/// The two wind displacements of grass made by [`grass_tuft`]: per vertex, where a full gust
-/// along +x (first) and along +z (second) moves it. The offset grows with the square of the
-/// height up the blade (`uv.y` runs from 1 at the root to 0 at the tip), so roots stay put
-/// and tips move `tip` metres. Meant as two morph targets, blended by the wind's weights.
+/// How many morph targets [`grass_sway`] makes.
+pub const SWAY_TARGETS: usize = 5;
+
+/// The wind displacements of grass made by [`grass_tuft`], as [`SWAY_TARGETS`] morph targets
+/// for a wind whose waves roll along +x, one wave of the sway along x every `wavelength`
+/// metres (the sway along z is 1.6 times slower, so its waves are 1.6 times longer).
+///
+/// A full gust moves a vertex by `D = tip · h²` along its axis, where `h` is the height up the
+/// blade (`uv.y` runs from 1 at the root to 0 at the tip): roots stay put, tips move `tip`
+/// metres. With `β = 2π x / wavelength`, how far the wave lags at the vertex's `x`, the
+/// targets are, per vertex:
+/// - target 0: `D` along x, the steady lean;
+/// - targets 1 and 2: `D cos β` and `−D sin β` along x, the wave's two quadrature parts;
+/// - targets 3 and 4: `D cos(β / 1.6)` and `D sin(β / 1.6)` along z.
+///
+/// Weighted by `Wind::weights`, each vertex then sways with the waves as they pass its `x`:
+/// the tufts of one mesh lean one after another instead of all at once.
 /// ```
 /// use bevy_walkthrough::texturing::content::{grass_sway, grass_tuft};
 /// let g = grass_tuft(3, 0.3, 1).unwrap();
-/// let [x, z] = grass_sway(&g, 0.1);
-/// assert_eq!(x.len(), g.vertex_count());
+/// let [lean, wave_cos, _, z, _] = grass_sway(&g, 0.1, 11.0);
+/// assert_eq!(lean.len(), g.vertex_count());
 /// let (root, tip) = (g.uvs.iter().position(|uv| uv.y == 1.0).unwrap(), 6);
-/// assert_eq!(x[root].length(), 0.0);
-/// assert!((x[tip].x - 0.1).abs() < 1e-6 && z[tip].z == x[tip].x);
+/// assert_eq!(lean[root].length(), 0.0);
+/// assert!((lean[tip].x - 0.1).abs() < 1e-6);
+/// assert!(z[tip].length() <= 0.1 + 1e-6 && z[tip].x == 0.0);
+/// // A quarter wavelength further along x, the wave's parts trade places.
+/// let mut far = g.clone();
+/// far.positions.iter_mut().for_each(|p| p.x += 2.75);
+/// let [_, far_cos, far_sin, ..] = grass_sway(&far, 0.1, 11.0);
+/// assert!(wave_cos[tip].x > 0.09 && far_cos[tip].x.abs() < 0.02 && far_sin[tip].x < -0.09);
 /// ```
-pub fn grass_sway(grass: &MeshData, tip: f32) -> [Vec<Vec3>; 2] {
-    let bend = |axis: Vec3| {
+pub fn grass_sway(grass: &MeshData, tip: f32, wavelength: f32) -> [Vec<Vec3>; SWAY_TARGETS] {
+    let k = std::f32::consts::TAU / wavelength.max(1e-3);
+    let target = |f: &dyn Fn(f32) -> Vec3| -> Vec<Vec3> {
         grass
-            .uvs
+            .positions
             .iter()
-            .map(|uv| axis * tip * (1.0 - uv.y).clamp(0.0, 1.0).powi(2))
+            .zip(&grass.uvs)
+            .map(|(p, uv)| f(k * p.x) * tip * (1.0 - uv.y).clamp(0.0, 1.0).powi(2))
             .collect()
     };
-    [bend(Vec3::X), bend(Vec3::Z)]
+    [
+        target(&|_| Vec3::X),
+        target(&|b| Vec3::X * b.cos()),
+        target(&|b| Vec3::X * -b.sin()),
+        target(&|b| Vec3::Z * (b / 1.6).cos()),
+        target(&|b| Vec3::Z * (b / 1.6).sin()),
+    ]
 }
 
 // ---------------------------------------------------------------------------------------------

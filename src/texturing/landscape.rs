@@ -4,9 +4,9 @@
 //! [`ProceduralSky`] camera gets the generated sky as skybox and environment light, which is
 //! what the water reflects ("the water body can map the scene in the sky"). The water is
 //! blended over its bed ("the river bottom can be seen"), and [`Ripples`] scroll its normal
-//! map. The grass sways in the [`Wind`]: two morph targets (a gust along x and along z, from
-//! [`content::grass_sway`](super::content::grass_sway)) blended on the GPU by weights that
-//! change with time, each patch of grass a little after the one upwind.
+//! map. The grass sways in the [`Wind`]: morph targets (a lean and a wave along x, a slower
+//! wave along z, from [`content::grass_sway`](super::content::grass_sway)) blended on the GPU
+//! by weights that change with time, each tuft a little after the one upwind.
 //!
 //! Textures and materials are made once, when the first landscape or sky appears, and kept
 //! in [`LandscapeMaterials`].
@@ -413,7 +413,7 @@ impl Spawner<'_, '_, '_> {
                 at,
             );
             let calm = MeshMorphWeights::Value {
-                weights: vec![0.0; 2],
+                weights: vec![0.0; content::SWAY_TARGETS],
             };
             let wind = Wind::default().arriving_at(patch.centre);
             self.commands.entity(g).insert((wind, calm));
@@ -466,16 +466,17 @@ pub(super) fn add_sky(
 /// How far a full gust moves a grass blade's tip, in metres.
 pub const GUST_TIP: f32 = 0.12;
 
-/// Sways a mesh with the two morph targets of
-/// [`content::grass_sway`](super::content::grass_sway) (a gust along x, one along z): their
-/// weights follow two slow waves of different periods, so the tips trace a wandering loop.
-/// The landscape puts it on its grass.
+/// Sways a mesh with the morph targets of
+/// [`content::grass_sway`](super::content::grass_sway) (a lean along x, and the quadrature
+/// parts of a wave along x and of a slower one along z): the weights follow the two waves, so
+/// the tips trace a wandering loop, and each vertex follows them as they roll past its `x`
+/// (made for waves of `GUST_SPEED × period` metres). The landscape puts it on its grass.
 /// ```
 /// use bevy_walkthrough::texturing::Wind;
 /// let calm = Wind { strength: 0.0, ..Default::default() };
-/// assert_eq!(calm.weights(12.5), [0.0, 0.0]);
+/// assert_eq!(calm.weights(12.5), [0.0; 5]);
 /// let w = Wind::default().weights(0.7);
-/// assert!(w[0].abs() <= 1.0 && w[1].abs() <= 1.0 && w != Wind::default().weights(1.9));
+/// assert!(w.iter().all(|w| w.abs() <= 1.0) && w != Wind::default().weights(1.9));
 /// ```
 #[derive(Component, Debug, Clone, Copy, PartialEq, Reflect)]
 #[reflect(Component, Default)]
@@ -511,13 +512,20 @@ impl Wind {
         }
     }
 
-    /// The two morph weights at time `t` seconds: a steady lean along x plus a wave, and a
-    /// slower wave along z.
-    pub fn weights(&self, t: f32) -> [f32; 2] {
+    /// The morph weights of [`content::grass_sway`](super::content::grass_sway)'s targets at
+    /// time `t` seconds: a steady lean along x plus a wave `0.6 sin φ`, and a slower wave
+    /// `0.5 cos(φ / 1.6)` along z (`φ` the phase at `t`), given as the two quadrature parts of
+    /// each wave so that every vertex can lag by where it stands.
+    pub fn weights(&self, t: f32) -> [f32; content::SWAY_TARGETS] {
         let phase = std::f32::consts::TAU * (t - self.delay) / self.period.max(0.1);
+        let slow = phase / 1.6;
+        let (x, z) = (0.6 * self.strength, 0.5 * self.strength);
         [
-            self.strength * (0.4 + 0.6 * phase.sin()),
-            self.strength * 0.5 * (phase / 1.6).cos(),
+            0.4 * self.strength,
+            x * phase.sin(),
+            x * phase.cos(),
+            z * slow.cos(),
+            z * slow.sin(),
         ]
     }
 }
@@ -543,7 +551,8 @@ pub(super) fn blow_wind(time: Res<Time>, mut swaying: Query<(&Wind, &mut MeshMor
 /// The morph targets of [`content::grass_sway`](super::content::grass_sway), target after
 /// target as Bevy lays them out.
 fn sway_targets(grass: &MeshData) -> Vec<MorphAttributes> {
-    content::grass_sway(grass, GUST_TIP)
+    let wavelength = GUST_SPEED * Wind::default().period;
+    content::grass_sway(grass, GUST_TIP, wavelength)
         .into_iter()
         .flatten()
         .map(|d| MorphAttributes::new(d, Vec3::ZERO, Vec3::ZERO))

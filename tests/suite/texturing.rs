@@ -11,7 +11,7 @@ use bevy::mesh::{Indices, MeshPlugin, VertexAttributeValues};
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use bevy_walkthrough::texturing::content::{
-    self, FlowerParams, TreeKind, TreeParams, flower, grass_tuft, pillar, tree, vase,
+    self, FlowerParams, SWAY_TARGETS, TreeKind, TreeParams, flower, grass_tuft, pillar, tree, vase,
 };
 use bevy_walkthrough::texturing::projection::{Grouping, PlanarMapping};
 use bevy_walkthrough::texturing::projective_uv::{FeaturePoint, ProjectiveH, fit_general};
@@ -424,8 +424,9 @@ fn a_landscape_spawns_every_fig5_piece_with_materials() {
         .uv_transform;
     assert_ne!(after, before.uv_transform, "the ripples move");
 
-    // The grass sways: per patch, two morph targets, one full displacement per vertex each,
-    // roots still, and weights that change from frame to frame and from patch to patch.
+    // The grass sways: per patch, five morph targets, one displacement per vertex each, roots
+    // still, tips that lean by a full gust and lag by where they stand, and weights that
+    // change from frame to frame and from patch to patch.
     let values = |w: &MeshMorphWeights| match w {
         MeshMorphWeights::Value { weights } => weights.clone(),
         MeshMorphWeights::Reference(_) => panic!("grass holds its own weights"),
@@ -437,21 +438,31 @@ fn a_landscape_spawns_every_fig5_piece_with_materials() {
         .map(|(m, w, t)| (m.0.clone(), values(w), t.translation))
         .collect();
     assert_eq!(patches.len(), layout.grass.len());
+    let mut wave = Vec::new();
     for (mesh, _, at) in &patches {
         assert!(layout.grass.iter().any(|p| p.centre == *at));
         let mesh = world.resource::<Assets<Mesh>>().get(mesh).unwrap();
         let targets = mesh.morph_targets().expect("morph targets");
         let vertices = mesh.count_vertices();
-        assert_eq!(targets.len(), 2 * vertices);
+        assert_eq!(targets.len(), SWAY_TARGETS * vertices);
         let tips = targets
             .iter()
             .map(|t| t.position.length())
             .fold(0.0, f32::max);
         assert!((tips - GUST_TIP).abs() < 1e-5, "tips move {tips}");
         assert!(targets.iter().filter(|t| t.position == Vec3::ZERO).count() >= vertices / 4);
+        // The wave lags by x: its second quadrature part (−D sin β) leans tips on either side
+        // of a patch's centre opposite ways.
+        wave.extend(
+            targets[2 * vertices..3 * vertices]
+                .iter()
+                .map(|t| t.position)
+                .filter(|p| p.length() > 0.5 * GUST_TIP),
+        );
     }
+    assert!(wave.iter().any(|p| p.x < 0.0) && wave.iter().any(|p| p.x > 0.0));
     let before: Vec<Vec<f32>> = patches.into_iter().map(|(_, w, _)| w).collect();
-    assert!(before.iter().all(|w| w.len() == 2));
+    assert!(before.iter().all(|w| w.len() == SWAY_TARGETS));
     assert!(
         before.iter().any(|w| *w != before[0]),
         "gusts roll across the field"
