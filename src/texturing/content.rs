@@ -19,7 +19,7 @@ use thiserror::Error;
 use super::bspline::{BSpline, BSplineError};
 use super::lathe::{LatheError, LatheSettings, Rows, lathe};
 use super::mesh_data::MeshData;
-use super::terrain::{Pond, Terrain, TerrainParams, pond, terrain};
+use super::terrain::{Pond, Terrain, TerrainParams, backdrop, pond, terrain};
 
 /// Why a scene piece could not be built.
 /// ```
@@ -537,6 +537,8 @@ pub struct Placement {
 pub struct Meadow {
     /// Ground with a pond basin (grass texture).
     pub terrain: Terrain,
+    /// The land round the terrain, out into the fog ([`backdrop`]; grass texture).
+    pub backdrop: MeshData,
     /// Water and bed.
     pub pond: Pond,
     /// Tree variants (trunk: bark, canopy: leaves).
@@ -556,7 +558,12 @@ pub struct Meadow {
     pub stone_placements: Vec<Placement>,
 }
 
-/// Lays out the walkthrough's meadow from `seed` (terrain 40 m, pond, 7 trees, 14 flower
+/// How far the meadow's backdrop reaches from its centre, metres (the haze hides it by then).
+pub const BACKDROP_REACH: f32 = 300.0;
+/// The highest its ridges rise above the hills, metres.
+pub const BACKDROP_RISE: f32 = 9.0;
+
+/// Lays out the walkthrough's meadow from `seed` (terrain 40 m and the land round it, pond, 7 trees, 14 flower
 /// beds, 1,000 grass tufts in patches of [`GRASS_PATCH`] metres, a vase and two pillars by
 /// the water).
 /// ```no_run
@@ -642,6 +649,7 @@ pub fn meadow(seed: u64) -> Result<Meadow, ContentError> {
         })
         .collect();
     Ok(Meadow {
+        backdrop: backdrop(&terrain.params, BACKDROP_REACH, BACKDROP_RISE)?,
         terrain,
         pond,
         trees,

@@ -11,7 +11,9 @@
 //! Textures and materials are made once, when the first landscape or sky appears, and kept
 //! in [`LandscapeMaterials`].
 
-use bevy::light::{CascadeShadowConfigBuilder, GeneratedEnvironmentMapLight, Skybox};
+use bevy::light::{
+    CascadeShadowConfigBuilder, GeneratedEnvironmentMapLight, NotShadowCaster, Skybox,
+};
 use bevy::math::Affine2;
 use bevy::mesh::morph::{MeshMorphWeights, MorphAttributes};
 use bevy::pbr::{DistanceFog, FogFalloff};
@@ -57,6 +59,8 @@ impl Default for Landscape {
 pub enum LandscapePart {
     /// The ground.
     Terrain,
+    /// The land round the ground, out into the fog (casts no shadows, not walkable).
+    Backdrop,
     /// The pond's floor.
     PondBed,
     /// The pond's water surface.
@@ -352,6 +356,14 @@ impl Spawner<'_, '_, '_> {
         let id = Transform::IDENTITY;
         let terrain = self.meshes.add(m.terrain.mesh.build());
         self.one(LandscapePart::Terrain, terrain, library.terrain.clone(), id);
+        let backdrop = self.meshes.add(m.backdrop.build());
+        let far = self.one(
+            LandscapePart::Backdrop,
+            backdrop,
+            library.terrain.clone(),
+            id,
+        );
+        self.commands.entity(far).insert(NotShadowCaster);
         let bed = self.meshes.add(m.pond.bed.build());
         self.one(LandscapePart::PondBed, bed, library.bed.clone(), id);
         let surface = self.meshes.add(m.pond.water.build());

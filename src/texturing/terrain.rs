@@ -8,7 +8,8 @@
 //! [`Terrain::height_at`] interpolates on the same triangles, for placing things on it.
 //! [`pond`] then builds the bed as a lathe of the basin's profile, lifted just enough to clear
 //! the terrain's triangles, and the water as a flat disc at the water level with planar UVs
-//! for a normal map.
+//! for a normal map. [`backdrop`] runs the same hills on round the patch, rising into ridges,
+//! out into the distance fog, so that the land does not end at the patch's edge.
 //!
 //! Units are metres; y is up. Pure: std, glam, thiserror.
 
@@ -232,6 +233,90 @@ fn grid_normals(heights: &[f32], n: usize, cell: f32) -> Vec<Vec3> {
         .collect()
 }
 
+/// Quads round the backdrop ring.
+const BACKDROP_SECTORS: usize = 96;
+/// Rings of quads from the patch out to the backdrop's reach.
+const BACKDROP_RINGS: usize = 40;
+/// How far inside the patch the backdrop starts, metres (it lies under the terrain there).
+const BACKDROP_OVERLAP: f32 = 1.5;
+/// The deepest the backdrop sinks under the terrain where the two overlap, metres.
+const BACKDROP_SINK: f32 = 0.3;
+/// Distance beyond the patch's edge over which the ridges rise to full height, metres.
+const BACKDROP_RAMP: f32 = 60.0;
+
+/// Land round the terrain patch, out to `reach` metres from its centre: a ring of quads
+/// (rings spaced geometrically, denser near the patch) that starts just inside the patch's
+/// inscribed circle, under the terrain, meets the terrain's height at the patch's edge, and
+/// beyond it follows the same hills while ridges rise to at most `rise` metres over the next
+/// 60 m. Smooth normals and the terrain's world-scale UVs, so it takes the same material.
+/// ```
+/// use bevy_walkthrough::texturing::terrain::{backdrop, terrain, TerrainParams};
+/// let t = terrain(&TerrainParams { resolution: 16, ..Default::default() }).unwrap();
+/// let land = backdrop(&t.params, 200.0, 8.0).unwrap();
+/// let far = land.positions.iter().map(|p| p.length()).fold(0.0, f32::max);
+/// assert!((far - 200.0).abs() < 10.0);
+/// // The first ring lies inside the patch, under the terrain.
+/// let p = land.positions[0];
+/// assert!(p.length() < 20.0 && p.y < t.height_at(p.x, p.z));
+/// assert!(backdrop(&t.params, 10.0, 8.0).is_err(), "reach inside the patch");
+/// ```
+pub fn backdrop(params: &TerrainParams, reach: f32, rise: f32) -> Result<MeshData, ContentError> {
+    let inner = 0.5 * params.size - BACKDROP_OVERLAP;
+    let corner = 0.5 * params.size * std::f32::consts::SQRT_2;
+    if reach.is_nan() || reach <= corner || !rise.is_finite() || inner <= 0.0 {
+        return Err(ContentError::Setting(
+            "the backdrop must reach past the patch's corners, with a finite rise",
+        ));
+    }
+    let height = |x: f32, z: f32| backdrop_height(params, rise, x, z);
+    let (sectors, rings) = (BACKDROP_SECTORS, BACKDROP_RINGS);
+    let mut positions = Vec::with_capacity(sectors * (rings + 1));
+    let mut normals = Vec::with_capacity(sectors * (rings + 1));
+    for j in 0..=rings {
+        let r = inner * (reach / inner).powf(j as f32 / rings as f32);
+        for i in 0..sectors {
+            let a = std::f32::consts::TAU * i as f32 / sectors as f32;
+            let (x, z) = (r * a.cos(), r * a.sin());
+            positions.push(Vec3::new(x, height(x, z), z));
+            // Central differences of the height field, half a metre either way.
+            let dx = (height(x + 0.5, z) - height(x - 0.5, z)) / 1.0;
+            let dz = (height(x, z + 0.5) - height(x, z - 0.5)) / 1.0;
+            normals.push(Vec3::new(-dx, 1.0, -dz).normalize());
+        }
+    }
+    let mut indices = Vec::with_capacity(6 * sectors * rings);
+    for j in 0..rings {
+        for i in 0..sectors {
+            let at = |j: usize, i: usize| (j * sectors + i % sectors) as u32;
+            let (a, b, c, d) = (at(j, i), at(j, i + 1), at(j + 1, i), at(j + 1, i + 1));
+            // Round (+angle) then out: counter-clockwise seen from above.
+            indices.extend([a, b, c, b, d, c]);
+        }
+    }
+    let mut mesh = MeshData {
+        positions,
+        normals,
+        indices,
+        ..Default::default()
+    };
+    top_projection(&mut mesh, params.texture_tile);
+    Ok(mesh)
+}
+
+/// The backdrop's height at `(x, z)`: the hills, sunk under the terrain inside the patch
+/// (not at all at its edge), and raised by ridges outside it.
+fn backdrop_height(params: &TerrainParams, rise: f32, x: f32, z: f32) -> f32 {
+    let outside = x.abs().max(z.abs()) - 0.5 * params.size;
+    let y = ground_height(params, x, z);
+    if outside <= 0.0 {
+        return y - BACKDROP_SINK * (-outside / BACKDROP_OVERLAP).min(1.0);
+    }
+    let t = (outside / BACKDROP_RAMP).min(1.0);
+    let ramp = t * t * (3.0 - 2.0 * t);
+    let ridges = fbm(Vec2::new(x, z) / 45.0, 3, None, params.seed.wrapping_add(1));
+    y + rise * ramp * ridges.clamp(0.0, 1.0)
+}
+
 /// A pond: the water surface and the sandy bed under it.
 /// ```
 /// use bevy_walkthrough::texturing::terrain::{pond, terrain, TerrainParams};
@@ -350,6 +435,35 @@ mod tests {
             let face = (b - a).cross(c - a);
             assert!(face.length() < 1e-12 || face.y > 0.0, "{a} {b} {c}");
         }
+    }
+
+    #[test]
+    fn the_backdrop_hides_under_the_patch_meets_its_edge_and_rises_beyond() {
+        let t = terrain(&TerrainParams::default()).unwrap();
+        let land = backdrop(&t.params, 250.0, 8.0).unwrap();
+        assert_up(&land);
+        assert!(land.normals.iter().all(|n| n.y > 0.3));
+        assert_eq!(land.uvs.len(), land.positions.len());
+        let half = 0.5 * t.params.size;
+        let (mut under, mut highest) = (0, 0.0f32);
+        for p in &land.positions {
+            let outside = p.x.abs().max(p.z.abs()) - half;
+            if outside < 0.0 {
+                // Inside the patch: under the terrain, never above it.
+                assert!(p.y < t.height_at(p.x, p.z) + 1e-4, "{p}");
+                under += 1;
+            } else if outside > 100.0 {
+                highest = highest.max(p.y - hills(&t.params, p.x, p.z));
+            }
+        }
+        assert!(under > 0, "the ring starts inside the patch");
+        assert!(highest > 2.0 && highest <= 8.0 + 1e-3, "ridges {highest}");
+        // At the edge itself (at a grid point) it stands at the terrain's height.
+        let z = -half + 60.0 * t.params.size / t.params.resolution as f32;
+        let edge = backdrop_height(&t.params, 8.0, half, z);
+        assert!((edge - t.height_at(half, z)).abs() < 1e-4);
+        assert!(backdrop(&t.params, 25.0, 8.0).is_err());
+        assert!(backdrop(&t.params, 250.0, f32::NAN).is_err());
     }
 
     #[test]

@@ -353,6 +353,7 @@ fn a_landscape_spawns_every_fig5_piece_with_materials() {
     let trees = layout.tree_placements.len();
     for (part, expected) in [
         (LandscapePart::Terrain, 1),
+        (LandscapePart::Backdrop, 1),
         (LandscapePart::PondBed, 1),
         (LandscapePart::Water, 1),
         (LandscapePart::Grass, layout.grass.len()),
