@@ -1,16 +1,17 @@
 //! The paper's Fig. 5 scene as Bevy entities: a [`Landscape`] spawns the meadow of
-//! [`content::meadow`](super::content::meadow) (terrain, pond bed and water, trees, flowers,
-//! grass, a vase and pillars, optionally a sun) with textured materials, and a
-//! [`ProceduralSky`] camera gets the generated sky as skybox and environment light, which is
-//! what the water reflects ("the water body can map the scene in the sky"). The water is
-//! blended over its bed ("the river bottom can be seen"), and [`Ripples`] scroll its normal
-//! map. The grass sways in the [`Wind`]: morph targets (a lean and a wave along x, a slower
-//! wave along z, from [`content::grass_sway`](super::content::grass_sway)) blended on the GPU
-//! by weights that change with time, each tuft a little after the one upwind.
+//! [`content::meadow`](super::content::meadow) (terrain and the land round it, pond bed and
+//! water, trees, flowers, grass, a vase and pillars, optionally a sun) with textured
+//! materials, and a [`ProceduralSky`] camera gets the generated sky as skybox and environment
+//! light, which is what the water reflects ("the water body can map the scene in the sky").
+//! The water is blended over its bed ("the river bottom can be seen"), and [`Ripples`] scroll
+//! its normal map. The grass sways in the [`Wind`]: morph targets (a lean and a wave along
+//! x, a slower wave along z, from [`content::grass_sway`](super::content::grass_sway)) blended
+//! on the GPU by weights that change with time, each tuft a little after the one upwind.
 //!
 //! Textures and materials are made once, when the first landscape or sky appears, and kept
 //! in [`LandscapeMaterials`].
 
+use bevy::image::ImageSampler;
 use bevy::light::{
     CascadeShadowConfigBuilder, GeneratedEnvironmentMapLight, NotShadowCaster, Skybox,
 };
@@ -172,6 +173,10 @@ pub struct LandscapeMaterials {
     pub textures: LandscapeTextures,
     /// Grass-textured ground.
     pub terrain: Handle<StandardMaterial>,
+    /// Grass-textured distant land ([`LandscapePart::Backdrop`]): the same texture sampled
+    /// without anisotropic filtering, which the haze would hide and which costs many texture
+    /// taps per pixel on the grazing slopes near the horizon.
+    pub backdrop: Handle<StandardMaterial>,
     /// Sandy pond bed (tinted by depth through vertex colours).
     pub bed: Handle<StandardMaterial>,
     /// Water: glossy, premultiplied-alpha blended, rippled normal map (each landscape gets a
@@ -218,8 +223,16 @@ impl LandscapeMaterials {
             normal_map_texture: Some(t.water_normals.clone()),
             ..default()
         };
+        let far_grass = images.get(&t.grass).cloned().map(|mut image| {
+            if let ImageSampler::Descriptor(sampler) = &mut image.sampler {
+                sampler.anisotropy_clamp = 1;
+            }
+            images.add(image)
+        });
+        let backdrop = textured(far_grass.as_ref().unwrap_or(&t.grass), 0.95);
         Ok(Self {
             terrain: materials.add(textured(&t.grass, 0.95)),
+            backdrop: materials.add(backdrop),
             bed: materials.add(textured(&t.sand, 0.9)),
             water: materials.add(water),
             bark: materials.add(textured(&t.bark, 0.9)),
@@ -360,7 +373,7 @@ impl Spawner<'_, '_, '_> {
         let far = self.one(
             LandscapePart::Backdrop,
             backdrop,
-            library.terrain.clone(),
+            library.backdrop.clone(),
             id,
         );
         self.commands.entity(far).insert(NotShadowCaster);

@@ -151,15 +151,8 @@ pub fn terrain(params: &TerrainParams) -> Result<Terrain, ContentError> {
             indices.extend([v, down, right, right, down, down + 1]);
         }
     }
-    let mut mesh = MeshData {
-        positions,
-        normals,
-        indices,
-        ..Default::default()
-    };
-    top_projection(&mut mesh, params.texture_tile);
     Ok(Terrain {
-        mesh,
+        mesh: ground_mesh(positions, normals, indices, params.texture_tile),
         heights,
         params: *params,
         water_level: level,
@@ -279,8 +272,8 @@ pub fn backdrop(params: &TerrainParams, reach: f32, rise: f32) -> Result<MeshDat
             let (x, z) = (r * a.cos(), r * a.sin());
             positions.push(Vec3::new(x, height(x, z), z));
             // Central differences of the height field, half a metre either way.
-            let dx = (height(x + 0.5, z) - height(x - 0.5, z)) / 1.0;
-            let dz = (height(x, z + 0.5) - height(x, z - 0.5)) / 1.0;
+            let dx = height(x + 0.5, z) - height(x - 0.5, z);
+            let dz = height(x, z + 0.5) - height(x, z - 0.5);
             normals.push(Vec3::new(-dx, 1.0, -dz).normalize());
         }
     }
@@ -293,14 +286,24 @@ pub fn backdrop(params: &TerrainParams, reach: f32, rise: f32) -> Result<MeshDat
             indices.extend([a, b, c, b, d, c]);
         }
     }
+    Ok(ground_mesh(
+        positions,
+        normals,
+        indices,
+        params.texture_tile,
+    ))
+}
+
+/// A ground mesh from its parts, with UVs projected from above (see [`top_projection`]).
+fn ground_mesh(positions: Vec<Vec3>, normals: Vec<Vec3>, indices: Vec<u32>, tile: f32) -> MeshData {
     let mut mesh = MeshData {
         positions,
         normals,
         indices,
         ..Default::default()
     };
-    top_projection(&mut mesh, params.texture_tile);
-    Ok(mesh)
+    top_projection(&mut mesh, tile);
+    mesh
 }
 
 /// The backdrop's height at `(x, z)`: the hills, sunk under the terrain inside the patch
