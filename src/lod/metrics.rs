@@ -723,7 +723,7 @@ mod tests {
 
     fn brute_nearest(p: Vec3, tris: &[[Vec3; 3]]) -> f32 {
         tris.iter()
-            .map(|t| p.distance_squared(closest_on_triangle(p, t)))
+            .map(|t| point_triangle_distance2(p, t))
             .fold(f32::INFINITY, f32::min)
     }
 

@@ -8,9 +8,10 @@
 //! 2. **Start**: once the mesh asset is loaded, it is read into [`MeshData`] and
 //!    [`build_chain`] runs as a task (no frame hitch).
 //! 3. **Finish**: a finished chain becomes mesh assets; level 0 stays on the entity, levels 1..
-//!    are spawned as children carrying the same material, skin and morph targets; each gets the
-//!    [`VisibilityRange`] in which its measured error covers at most [`AutoLod::pixel_error`]
-//!    pixels ([`LodView`] gives the field of view and viewport height).
+//!    are spawned as children carrying the same material, skin, morph targets and shadow
+//!    settings (`NotShadowCaster`, `NotShadowReceiver`); each gets the [`VisibilityRange`] in
+//!    which its measured error covers at most [`AutoLod::pixel_error`] pixels ([`LodView`]
+//!    gives the field of view and viewport height).
 //! 4. **Stats**: [`LodStats`] reports progress and triangles drawn against full detail.
 //!
 //! And in [`PostUpdate`] ([`LodSystems::FollowMorphWeights`]), after the game has set them, the
@@ -20,6 +21,7 @@
 use std::ops::Range;
 
 use bevy::camera::visibility::VisibilityRange;
+use bevy::light::{NotShadowCaster, NotShadowReceiver};
 use bevy::mesh::morph::MeshMorphWeights;
 use bevy::mesh::skinning::SkinnedMesh;
 use bevy::prelude::*;
@@ -222,6 +224,8 @@ type Running = (
     Option<&'static MeshMaterial3d<StandardMaterial>>,
     Option<&'static SkinnedMesh>,
     Option<&'static MeshMorphWeights>,
+    Has<NotShadowCaster>,
+    Has<NotShadowReceiver>,
 );
 
 /// Turns finished chains into level entities.
@@ -231,7 +235,7 @@ fn finish(
     mut meshes: ResMut<Assets<Mesh>>,
     view: Res<LodView>,
 ) {
-    for (entity, mut task, lod, mesh, material, skin, morph) in &mut tasks {
+    for (entity, mut task, lod, mesh, material, skin, morph, no_cast, no_receive) in &mut tasks {
         let Some(result) = check_ready(&mut task.0) else {
             continue;
         };
@@ -281,6 +285,12 @@ fn finish(
             }
             if let Some(w) = morph.filter(|_| morphs) {
                 child.insert(w.clone());
+            }
+            if no_cast {
+                child.insert(NotShadowCaster);
+            }
+            if no_receive {
+                child.insert(NotShadowReceiver);
             }
             group.levels.push(child.id());
             group.triangles.push(level.triangles);

@@ -563,9 +563,9 @@ pub const BACKDROP_REACH: f32 = 300.0;
 /// The highest its ridges rise above the hills, metres.
 pub const BACKDROP_RISE: f32 = 9.0;
 
-/// Lays out the walkthrough's meadow from `seed` (terrain 40 m and the land round it, pond, 7 trees, 14 flower
-/// beds, 1,000 grass tufts in patches of [`GRASS_PATCH`] metres, a vase and two pillars by
-/// the water).
+/// Lays out the walkthrough's meadow from `seed` (terrain 40 m and the land round it, pond,
+/// 7 trees, 14 flower beds, 1,000 grass tufts in patches of [`GRASS_PATCH`] metres, a vase and
+/// two pillars by the water).
 /// ```no_run
 /// let m = bevy_walkthrough::texturing::content::meadow(1).unwrap();
 /// assert_eq!(m.tree_placements.len(), 7);

@@ -9,7 +9,7 @@ use std::path::Path;
 
 use bevy_walkthrough::lod::chain::{ChainOptions, build_chain};
 use bevy_walkthrough::lod::metrics::{
-    Reference, SampleOptions, boundary_segments, closest_on_triangle,
+    Reference, SampleOptions, boundary_segments, point_triangle_distance2,
 };
 use bevy_walkthrough::lod::qem::curvature::angle_deficits;
 use bevy_walkthrough::lod::qem::topology::weld_positions;
@@ -185,8 +185,7 @@ fn simplified_meshes_have_no_flipped_or_degenerate_triangles() {
                         .min_by(|x, y| {
                             let d = |t: &[u32; 3]| {
                                 let tri = t.map(|i| pos[i as usize].as_vec3());
-                                let c = centre.as_vec3();
-                                c.distance_squared(closest_on_triangle(c, &tri))
+                                point_triangle_distance2(centre.as_vec3(), &tri)
                             };
                             d(x).total_cmp(&d(y))
                         })
@@ -368,7 +367,11 @@ fn plugin_turns_a_mesh_entity_into_lod_children_with_visibility_ranges() {
     let handle = app.world_mut().resource_mut::<Assets<Mesh>>().add(full);
     let root = app
         .world_mut()
-        .spawn((Mesh3d(handle), AutoLod::default()))
+        .spawn((
+            Mesh3d(handle),
+            AutoLod::default(),
+            bevy::light::NotShadowCaster,
+        ))
         .id();
     crate::app::run_until(&mut app, 2000, |w| w.get::<LodGroup>(root).is_some());
     app.update();
@@ -400,6 +403,11 @@ fn plugin_turns_a_mesh_entity_into_lod_children_with_visibility_ranges() {
         assert!(mesh.attribute(Mesh::ATTRIBUTE_NORMAL).is_some());
         let joints = mesh.attribute(Mesh::ATTRIBUTE_JOINT_INDEX).unwrap();
         assert_eq!(joints.len(), mesh.count_vertices(), "skinning kept");
+        assert!(
+            world.get::<bevy::light::NotShadowCaster>(e).is_some(),
+            "casts no shadow"
+        );
+        assert!(world.get::<bevy::light::NotShadowReceiver>(e).is_none());
     }
     let stats = world.resource::<LodStats>();
     assert_eq!((stats.pending, stats.generated, stats.failed), (0, 1, 0));

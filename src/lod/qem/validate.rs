@@ -250,9 +250,9 @@ impl Collapser<'_> {
         } else {
             along_x
         };
-        // A copy agrees with a triangle on a–b that runs the other way; the kept one (y,
-        // which does not move, on a tie) is the one more triangles agree with.
-        let keep_x = others - along_x > others - along_y;
+        // A copy agrees with a triangle on a–b that runs the other way: keep the one more
+        // triangles agree with (y, which does not move, on a tie).
+        let keep_x = along_y > along_x;
         self.s.fold = Some(tri_of(if keep_x { y } else { x }) as u32);
         true
     }
