@@ -79,6 +79,6 @@ fn take_screenshot(mut commands: Commands, options: Res<ShotOptions>, mut frame:
     if *frame == options.frames
         && let Some(path) = options.screenshot.clone()
     {
-        shot::save_and_exit(&mut commands, path);
+        shot::save_and_exit(&mut commands, path, true);
     }
 }

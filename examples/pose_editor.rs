@@ -6,13 +6,16 @@
 //! cargo run --release --example pose_editor
 //! cargo run --release --example pose_editor -- --bvh ../shared/corpus/bvh/01_01.bvh
 //! cargo run --release --example pose_editor -- --demo --screenshot out.png [--frames N]
+//! cargo run --release --example pose_editor -- --input-report DIR
 //! ```
 //!
-//! Mouse: left-drag a limb to turn its joint (the animation pauses), right-drag to orbit,
-//! wheel to zoom. Keys: Space pauses/resumes, Ctrl+Z / Ctrl+Y undo/redo. `--demo` scripts a
-//! drag of the left forearm through real pointer input (cursor and button events into Bevy
-//! picking) and prints what it did as JSON; `--screenshot` saves the window after `--frames`
-//! frames (default 200) and exits.
+//! Mouse: hover a limb to light it, left-drag it to turn its joint (the animation pauses and
+//! stays paused), right-drag to orbit, wheel to zoom. Keys (the panel's): Space pauses /
+//! resumes, Ctrl+Z / Ctrl+Y undo / redo. `--demo` scripts a drag of the left forearm through
+//! window events (cursor and button messages into Bevy's input) and prints what it did as
+//! JSON; `--screenshot` saves the window after `--frames` frames (default 200) and exits;
+//! `--input-report DIR` prints what the real-input check of `.ci/run` needs (see
+//! `support/input_report.rs`).
 //!
 //! The clip shipped in `assets/mocap/` is the first 8 s of CMU subject 01 trial 01 at 30 fps
 //! (see `assets/README.md`); a procedural "wave" clip is generated in code as a second clip
@@ -31,8 +34,12 @@ use bevy_walkthrough::prelude::*;
 use bevy_walkthrough::rig::bvh;
 use bevy_walkthrough::rig::prototype::{self, Proportions};
 use bevy_walkthrough::rig::skeleton::{PoseClip, Skeleton};
-use bevy_walkthrough::rig::{BvhSource, CharacterMotions, PoseEditing};
-use bevy_walkthrough::walk::{keyboard_free, pointer_free};
+use bevy_walkthrough::rig::{BvhSource, CharacterMotions};
+use bevy_walkthrough::walk::pointer_free;
+
+#[path = "support/input_report.rs"]
+mod input_report;
+use input_report::{InputReport, Reported};
 
 const SHIPPED: &str = "mocap/cmu_01_01_jumps.bvh";
 
@@ -42,6 +49,7 @@ struct Args {
     screenshot: Option<PathBuf>,
     frames: u32,
     demo: bool,
+    input_report: Option<PathBuf>,
 }
 
 fn parse_args() -> Args {
@@ -56,9 +64,10 @@ fn parse_args() -> Args {
             "--screenshot" => args.screenshot = it.next().map(PathBuf::from),
             "--frames" => args.frames = it.next().and_then(|n| n.parse().ok()).unwrap_or(200),
             "--demo" => args.demo = true,
+            "--input-report" => args.input_report = it.next().map(PathBuf::from),
             _ => {
                 eprintln!(
-                    "usage: pose_editor [--bvh FILE] [--demo] [--screenshot FILE.png [--frames N]]"
+                    "usage: pose_editor [--bvh FILE] [--demo] [--screenshot FILE.png [--frames N]] [--input-report DIR]"
                 );
                 std::process::exit(2);
             }
@@ -69,33 +78,38 @@ fn parse_args() -> Args {
 
 fn main() {
     let args = parse_args();
-    App::new()
-        .add_plugins((
-            DefaultPlugins.set(WindowPlugin {
-                primary_window: Some(Window {
-                    title: "bevy_walkthrough: pose editor".into(),
-                    resolution: (1280, 720).into(),
-                    ..default()
-                }),
+    let report = args.input_report.clone().map(InputReport::new);
+    let mut app = App::new();
+    app.add_plugins((
+        DefaultPlugins.set(WindowPlugin {
+            primary_window: Some(Window {
+                title: "bevy_walkthrough: pose editor".into(),
+                resolution: (1280, 720).into(),
                 ..default()
             }),
-            RigPlugin::default(),
-            PanelPlugin,
-        ))
-        .insert_resource(args)
-        .init_resource::<Orbit>()
-        .add_systems(Startup, (setup, load_clips))
-        .add_systems(
-            Update,
-            (
-                start_playing,
-                orbit_camera.run_if(pointer_free),
-                shortcuts.run_if(keyboard_free),
-                demo_script,
-                screenshot_and_exit,
-            ),
-        )
-        .run();
+            ..default()
+        }),
+        RigPlugin::default(),
+        PanelPlugin,
+    ))
+    .insert_resource(args)
+    .init_resource::<Orbit>()
+    .add_systems(Startup, (setup, load_clips))
+    .add_systems(
+        Update,
+        (
+            start_playing,
+            orbit_camera.run_if(pointer_free),
+            demo_script,
+            screenshot_and_exit,
+        ),
+    );
+    if let Some(report) = report {
+        app.insert_resource(report)
+            .add_plugins(input_report::plugin)
+            .add_systems(Update, report_ready);
+    }
+    app.run();
 }
 
 #[derive(Resource)]
@@ -128,9 +142,13 @@ fn setup(
     mut commands: Commands,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
+    mut editor: ResMut<PoseEditor>,
 ) {
-    let hero = commands.spawn(PrototypeCharacter::default()).id();
+    let hero = commands
+        .spawn((PrototypeCharacter::default(), Reported))
+        .id();
     commands.insert_resource(Hero(hero));
+    editor.focus = Some(hero);
     commands.spawn((
         Mesh3d(meshes.add(Plane3d::default().mesh().size(30.0, 30.0))),
         MeshMaterial3d(materials.add(StandardMaterial {
@@ -268,27 +286,23 @@ fn orbit_camera(
     }
 }
 
-fn shortcuts(
-    keys: Res<ButtonInput<KeyCode>>,
+/// `--input-report`: the scene is ready 60 frames after the clip started.
+fn report_ready(
     hero: Res<Hero>,
-    editing: Query<(), With<PoseEditing>>,
-    mut commands: MessageWriter<PoseCommand>,
+    players: Query<&AnimationPlayer>,
+    rigs: Query<&Rig>,
+    mut report: ResMut<InputReport>,
+    mut playing: Local<u32>,
 ) {
-    let ctrl = keys.any_pressed([KeyCode::ControlLeft, KeyCode::ControlRight]);
-    if ctrl && keys.just_pressed(KeyCode::KeyZ) {
-        commands.write(PoseCommand::Undo);
+    let started = rigs
+        .get(hero.0)
+        .ok()
+        .and_then(|r| players.get(r.player).ok())
+        .is_some_and(|p| p.playing_animations().next().is_some());
+    if started {
+        *playing += 1;
     }
-    if ctrl && keys.just_pressed(KeyCode::KeyY) {
-        commands.write(PoseCommand::Redo);
-    }
-    if keys.just_pressed(KeyCode::Space) {
-        let character = hero.0;
-        commands.write(if editing.contains(character) {
-            PoseCommand::StopEditing { character }
-        } else {
-            PoseCommand::StartEditing { character }
-        });
-    }
+    report.ready |= *playing >= 60;
 }
 
 /// `--demo`: pauses, then drags the left forearm with real pointer input and reports.

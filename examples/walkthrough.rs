@@ -5,6 +5,7 @@
 //! ```text
 //! cargo run --release --example walkthrough
 //! cargo run --release --example walkthrough -- --screenshot shot.png [--frames N] [--seed S]
+//! cargo run --release --example walkthrough -- --input-report DIR [--screenshot shot.png]
 //! ```
 //!
 //! Keys are listed on screen (F1 hides them): WASD walk, right-drag looks, Tab swaps the
@@ -14,6 +15,8 @@
 //! `--screenshot` waits until the scene is loaded, its LODs are built and `--frames` more
 //! frames (default 60) have rendered, saves the window as PNG, checks that the picture is not
 //! uniform (exit code 1 if it is) and exits. Under CI it runs in Xvfb with Mesa's lavapipe.
+//! `--input-report DIR` prints what the real-input check of `.ci/run` needs once the scene is
+//! ready (after the screenshot, which then no longer exits), see `support/input_report.rs`.
 
 use std::f32::consts::PI;
 
@@ -23,8 +26,11 @@ use bevy_walkthrough::lod::LodMember;
 use bevy_walkthrough::prelude::*;
 use bevy_walkthrough::rig::{BoneProxy, CharacterMotions};
 
+#[path = "support/input_report.rs"]
+mod input_report;
 #[path = "support/shot.rs"]
 mod shot;
+use input_report::{InputReport, Reported};
 use shot::ShotOptions;
 
 /// The motion-capture clip the prototype plays (CMU 01_01, see assets/README.md).
@@ -43,7 +49,8 @@ const FOX_ROUTE: [Vec2; 4] = [
 fn main() {
     let options = ShotOptions::or_exit(60, "walkthrough");
     let window = options.window("bevy_walkthrough");
-    let shooting = options.screenshot.is_some();
+    let shooting = options.screenshot.is_some() || options.input_report.is_some();
+    let report = options.input_report.clone().map(InputReport::new);
     let mut app = App::new();
     app.add_plugins((
         DefaultPlugins.set(WindowPlugin {
@@ -65,6 +72,10 @@ fn main() {
     .add_observer(fox_walks_on);
     if shooting {
         app.add_systems(Update, take_screenshot);
+    }
+    if let Some(report) = report {
+        app.insert_resource(report)
+            .add_plugins(input_report::plugin);
     }
     app.run();
 }
@@ -107,6 +118,7 @@ fn furnish_landscape(
     grounds: Query<&LandscapeGround>,
     parts: Query<(Entity, &LandscapePart)>,
     children: Query<&Children>,
+    mut editor: ResMut<PoseEditor>,
 ) {
     let meadow = spawned.entity;
     for child in children.iter_descendants(meadow) {
@@ -152,12 +164,19 @@ fn furnish_landscape(
             },
             Placement::new(Fit::Height(0.75)).rotated(Quat::from_rotation_y(PI)),
         ));
-    commands.spawn((
-        Name::new("Prototype"),
-        Performer,
-        PrototypeCharacter::default(),
-        Transform::from_translation(on_ground(1.5, 8.0)).looking_at(on_ground(-3.0, 15.0), Vec3::Y),
-    ));
+    // The panel and its keys edit the prototype (not the fox) until a bone is picked.
+    editor.focus = Some(
+        commands
+            .spawn((
+                Name::new("Prototype"),
+                Performer,
+                Reported,
+                PrototypeCharacter::default(),
+                Transform::from_translation(on_ground(0.0, 11.0))
+                    .looking_at(on_ground(-3.0, 15.0), Vec3::Y),
+            ))
+            .id(),
+    );
 }
 
 /// When the fox arrives, it walks on to the next point of its route.
@@ -254,13 +273,16 @@ fn start_clip(
 }
 
 /// `--screenshot`: once everything is loaded and has LODs, `--frames` frames later, saves
-/// the window and exits (with an error if the picture is uniform).
+/// the window and exits (with an error if the picture is uniform); with `--input-report`
+/// the report is told the scene is ready instead of exiting.
+#[allow(clippy::too_many_arguments)]
 fn take_screenshot(
     mut commands: Commands,
     options: Res<ShotOptions>,
     stats: Res<LodStats>,
     rigs: Query<(), With<Rig>>,
     ready_scenes: Query<(), With<Placed>>,
+    report: Option<ResMut<InputReport>>,
     mut frames_ready: Local<u32>,
 ) {
     let loaded = rigs.iter().count() >= 2 && ready_scenes.iter().count() >= 3;
@@ -272,6 +294,9 @@ fn take_screenshot(
         return;
     }
     if let Some(path) = options.screenshot.clone() {
-        shot::save_and_exit(&mut commands, path);
+        shot::save_and_exit(&mut commands, path, report.is_none());
+    }
+    if let Some(mut report) = report {
+        report.ready = true;
     }
 }

@@ -17,6 +17,9 @@ pub struct ShotOptions {
     pub frames: u32,
     /// Layout seed of the scene.
     pub seed: u64,
+    /// `--input-report DIR`: report for the real-input check (see `input_report.rs`); the
+    /// screenshot, if any, no longer ends the run.
+    pub input_report: Option<PathBuf>,
 }
 
 impl ShotOptions {
@@ -26,6 +29,7 @@ impl ShotOptions {
             screenshot: None,
             frames,
             seed: 1,
+            input_report: None,
         };
         let mut args = std::env::args().skip(1);
         while let Some(arg) = args.next() {
@@ -36,6 +40,9 @@ impl ShotOptions {
                     out.frames = value("--frames")?
                         .parse()
                         .map_err(|e| format!("--frames: {e}"))?
+                }
+                "--input-report" => {
+                    out.input_report = Some(PathBuf::from(value("--input-report")?))
                 }
                 "--seed" => {
                     out.seed = value("--seed")?
@@ -51,16 +58,18 @@ impl ShotOptions {
     /// The options, or the usage line and exit code 2.
     pub fn or_exit(frames: u32, name: &str) -> Self {
         Self::from_args(frames).unwrap_or_else(|e| {
-            eprintln!("{e}\nusage: {name} [--screenshot FILE.png [--frames N]] [--seed S]");
+            eprintln!(
+                "{e}\nusage: {name} [--screenshot FILE.png [--frames N]] [--seed S] [--input-report DIR]"
+            );
             std::process::exit(2);
         })
     }
 
-    /// The primary window: 960 × 540 at scale 1 for a screenshot, else 1280 × 720.
+    /// The primary window: 960 × 540 at scale 1 for a screenshot alone, else 1280 × 720.
     pub fn window(&self, title: &str) -> Window {
         Window {
             title: title.into(),
-            resolution: if self.screenshot.is_some() {
+            resolution: if self.screenshot.is_some() && self.input_report.is_none() {
                 WindowResolution::new(960, 540).with_scale_factor_override(1.0)
             } else {
                 WindowResolution::new(1280, 720)
@@ -71,9 +80,9 @@ impl ShotOptions {
 }
 
 /// Captures the primary window to `path`; when saved, prints
-/// `{"screenshot", "width", "height", "luma_stddev", "saved"}` and exits (with an error if
-/// it could not be saved or is uniform).
-pub fn save_and_exit(commands: &mut Commands, path: PathBuf) {
+/// `{"screenshot", "width", "height", "luma_stddev", "saved"}` and exits with an error if it
+/// could not be saved or is uniform, else successfully when `then_exit`.
+pub fn save_and_exit(commands: &mut Commands, path: PathBuf, then_exit: bool) {
     commands.spawn(Screenshot::primary_window()).observe(
         move |shot: On<ScreenshotCaptured>, mut exit: MessageWriter<AppExit>| {
             let image = match shot.image.clone().try_into_dynamic() {
@@ -100,11 +109,11 @@ pub fn save_and_exit(commands: &mut Commands, path: PathBuf) {
             if uniform {
                 eprintln!("the screenshot is blank or uniform");
             }
-            exit.write(if saved.is_ok() && !uniform {
-                AppExit::Success
-            } else {
-                AppExit::error()
-            });
+            if saved.is_err() || uniform {
+                exit.write(AppExit::error());
+            } else if then_exit {
+                exit.write(AppExit::Success);
+            }
         },
     );
 }

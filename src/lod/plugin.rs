@@ -9,7 +9,8 @@
 //!    [`build_chain`] runs as a task (no frame hitch).
 //! 3. **Finish**: a finished chain becomes mesh assets; level 0 stays on the entity, levels 1..
 //!    are spawned as children carrying the same material, skin, morph targets and shadow
-//!    settings (`NotShadowCaster`, `NotShadowReceiver`); each gets the [`VisibilityRange`] in
+//!    and picking settings (`NotShadowCaster`, `NotShadowReceiver`, `Pickable`: a skinned body
+//!    that ignores picking keeps ignoring it at every level); each gets the [`VisibilityRange`] in
 //!    which its measured error covers at most [`AutoLod::pixel_error`] pixels ([`LodView`]
 //!    gives the field of view and viewport height).
 //! 4. **Stats**: [`LodStats`] reports progress and triangles drawn against full detail.
@@ -24,6 +25,7 @@ use bevy::camera::visibility::VisibilityRange;
 use bevy::light::{NotShadowCaster, NotShadowReceiver};
 use bevy::mesh::morph::MeshMorphWeights;
 use bevy::mesh::skinning::SkinnedMesh;
+use bevy::picking::Pickable;
 use bevy::prelude::*;
 use bevy::tasks::{AsyncComputeTaskPool, Task, futures::check_ready};
 
@@ -226,6 +228,7 @@ type Running = (
     Option<&'static MeshMorphWeights>,
     Has<NotShadowCaster>,
     Has<NotShadowReceiver>,
+    Option<&'static Pickable>,
 );
 
 /// Turns finished chains into level entities.
@@ -235,7 +238,9 @@ fn finish(
     mut meshes: ResMut<Assets<Mesh>>,
     view: Res<LodView>,
 ) {
-    for (entity, mut task, lod, mesh, material, skin, morph, no_cast, no_receive) in &mut tasks {
+    for (entity, mut task, lod, mesh, material, skin, morph, no_cast, no_receive, pickable) in
+        &mut tasks
+    {
         let Some(result) = check_ready(&mut task.0) else {
             continue;
         };
@@ -291,6 +296,9 @@ fn finish(
             }
             if no_receive {
                 child.insert(NotShadowReceiver);
+            }
+            if let Some(p) = pickable {
+                child.insert(*p);
             }
             group.levels.push(child.id());
             group.triangles.push(level.triangles);

@@ -1,9 +1,13 @@
 //! The on-screen help: the keys and mouse gestures of the walkthrough, read from
-//! [`WalkSettings`] so rebinding a key changes the help too.
+//! [`WalkSettings`] and [`PoseShortcuts`] so rebinding a key changes the help too; only the
+//! lines of the plugins in the app are shown.
 
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, egui};
 
+use super::pose::PoseShortcuts;
+use crate::rig::PoseEditor;
+use crate::roam::RoamSettings;
 use crate::walk::WalkSettings;
 
 /// Registers the help overlay and its key.
@@ -32,39 +36,66 @@ impl Default for HelpSettings {
     }
 }
 
-/// The help's lines for `settings`: (gesture, what it does).
+/// The help's lines: (gesture, what it does), for the plugins present: walking keys from
+/// `walk` (`WalkPlugin`), click-to-roam when `roam` (`RoamPlugin`), and reposing with its
+/// shortcuts from `pose` (`RigPlugin`).
 ///
 /// ```
-/// use bevy_walkthrough::panel::help_lines;
+/// use bevy_walkthrough::panel::{PoseShortcuts, help_lines};
 /// use bevy_walkthrough::walk::WalkSettings;
-/// let lines = help_lines(&WalkSettings::default());
+/// let lines = help_lines(Some(&WalkSettings::default()), true, Some(&PoseShortcuts::default()));
 /// assert_eq!(lines[0].0, "W A S D");
+/// assert!(lines.iter().any(|(keys, _)| keys == "Space"));
+/// // Without WalkPlugin and RoamPlugin only the pose lines and F1 remain.
+/// let lines = help_lines(None, false, Some(&PoseShortcuts::default()));
+/// assert_eq!(lines[0].0, "Left drag a bone");
+/// assert_eq!(lines.last().unwrap().0, "F1");
 /// ```
-pub fn help_lines(settings: &WalkSettings) -> Vec<(String, &'static str)> {
-    let keys = [
-        settings.forward,
-        settings.left,
-        settings.back,
-        settings.right,
-    ]
-    .map(key_name)
-    .join(" ");
-    vec![
-        (keys, "walk (first person) / pan (orbit)"),
-        (key_name(settings.sprint), "hold to walk faster"),
-        (
-            format!("{:?} drag", settings.look_button),
-            "look around / orbit",
-        ),
-        ("Wheel".into(), "zoom (orbit view)"),
-        (key_name(settings.toggle_view), "first-person ↔ orbit view"),
-        (
+pub fn help_lines(
+    walk: Option<&WalkSettings>,
+    roam: bool,
+    pose: Option<&PoseShortcuts>,
+) -> Vec<(String, &'static str)> {
+    let mut lines = Vec::new();
+    if let Some(settings) = walk {
+        let keys = [
+            settings.forward,
+            settings.left,
+            settings.back,
+            settings.right,
+        ]
+        .map(key_name)
+        .join(" ");
+        lines.extend([
+            (keys, "walk (first person) / pan (orbit)"),
+            (key_name(settings.sprint), "hold to walk faster"),
+            (
+                format!("{:?} drag", settings.look_button),
+                "look around / orbit",
+            ),
+            ("Wheel".into(), "zoom (orbit view)"),
+            (key_name(settings.toggle_view), "first-person ↔ orbit view"),
+        ]);
+    }
+    if roam {
+        lines.push((
             "Left click ground".into(),
             "roam there along the planned path",
-        ),
-        ("Left drag a bone".into(), "repose the character"),
-        ("F1".into(), "hide / show this help and the panel"),
-    ]
+        ));
+    }
+    if let Some(keys) = pose {
+        lines.extend([
+            ("Left drag a bone".into(), "repose the character"),
+            (key_name(keys.pause), "pause and edit / resume the clip"),
+            (
+                format!("Ctrl+{}", key_name(keys.undo)),
+                "undo the last edit",
+            ),
+            (format!("Ctrl+{}", key_name(keys.redo)), "redo"),
+        ]);
+    }
+    lines.push(("F1".into(), "hide / show this help and the panel"));
+    lines
 }
 
 /// A key as printed on it: `KeyW` is "W", `ShiftLeft` stays "ShiftLeft".
@@ -89,7 +120,10 @@ pub fn toggle_help(
 pub fn show_help(
     mut contexts: EguiContexts,
     help: Res<HelpSettings>,
-    settings: Res<WalkSettings>,
+    walk: Option<Res<WalkSettings>>,
+    roam: Option<Res<RoamSettings>>,
+    pose: Option<Res<PoseShortcuts>>,
+    editor: Option<Res<PoseEditor>>,
 ) -> Result {
     if !help.visible {
         return Ok(());
@@ -100,7 +134,8 @@ pub fn show_help(
         .show(ctx, |ui| {
             egui::Frame::popup(ui.style()).show(ui, |ui| {
                 egui::Grid::new("help_grid").show(ui, |ui| {
-                    for (keys, what) in help_lines(&settings) {
+                    let pose = pose.as_deref().filter(|_| editor.is_some());
+                    for (keys, what) in help_lines(walk.as_deref(), roam.is_some(), pose) {
                         ui.strong(keys);
                         ui.label(what);
                         ui.end_row();

@@ -7,21 +7,13 @@ use bevy_egui::egui;
 use super::PanelAppExt;
 use crate::lod::{LodGroup, LodStats};
 
-/// Registers the LOD section.
+/// Registers the LOD section (shown while `LodPlugin` is added).
 pub fn add_section(app: &mut App) {
-    app.add_panel_section("Level of detail", 30, lod_section);
+    app.add_panel_section_for::<LodStats, _>("Level of detail", 30, lod_section);
 }
 
 /// Draws the LOD section.
-pub fn lod_section(
-    mut ui: InMut<egui::Ui>,
-    stats: Option<Res<LodStats>>,
-    groups: Query<&LodGroup>,
-) {
-    let Some(stats) = stats else {
-        ui.label("LodPlugin is not added.");
-        return;
-    };
+pub fn lod_section(mut ui: InMut<egui::Ui>, stats: Res<LodStats>, groups: Query<&LodGroup>) {
     let total = stats.pending + stats.generated + stats.failed;
     ui.label(format!(
         "meshes with LODs {} of {total} ({} being simplified, {} failed)",

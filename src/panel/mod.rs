@@ -36,6 +36,7 @@ pub mod scene;
 
 pub use frame::FrameTimes;
 pub use help::{HelpSettings, help_lines};
+pub use pose::PoseShortcuts;
 
 use bevy::ecs::system::SystemId;
 use bevy::prelude::*;
@@ -52,6 +53,9 @@ pub struct PanelSection {
     pub default_open: bool,
     /// The system drawing the section.
     pub system: SystemId<InMut<'static, egui::Ui>>,
+    /// Whether the section is shown in this world (sections of a concern whose plugin is
+    /// not added hide themselves).
+    pub shown: fn(&World) -> bool,
 }
 
 /// The registered sections.
@@ -90,15 +94,38 @@ pub trait PanelAppExt {
         title: impl Into<String>,
         order: i32,
         system: impl IntoSystem<InMut<'static, egui::Ui>, (), M> + 'static,
-    ) -> &mut Self;
-}
+    ) -> &mut Self {
+        self.add_panel_section_if(title, order, system, |_| true)
+    }
 
-impl PanelAppExt for App {
-    fn add_panel_section<M>(
+    /// [`add_panel_section`](Self::add_panel_section) for a section shown only while
+    /// resource `R` exists (the resource of the plugin the section reports on).
+    fn add_panel_section_for<R: Resource, M>(
         &mut self,
         title: impl Into<String>,
         order: i32,
         system: impl IntoSystem<InMut<'static, egui::Ui>, (), M> + 'static,
+    ) -> &mut Self {
+        self.add_panel_section_if(title, order, system, World::contains_resource::<R>)
+    }
+
+    /// Registers a section shown while `shown` holds.
+    fn add_panel_section_if<M>(
+        &mut self,
+        title: impl Into<String>,
+        order: i32,
+        system: impl IntoSystem<InMut<'static, egui::Ui>, (), M> + 'static,
+        shown: fn(&World) -> bool,
+    ) -> &mut Self;
+}
+
+impl PanelAppExt for App {
+    fn add_panel_section_if<M>(
+        &mut self,
+        title: impl Into<String>,
+        order: i32,
+        system: impl IntoSystem<InMut<'static, egui::Ui>, (), M> + 'static,
+        shown: fn(&World) -> bool,
     ) -> &mut Self {
         let id = self.world_mut().register_system(system);
         let mut sections = self
@@ -109,6 +136,7 @@ impl PanelAppExt for App {
             order,
             default_open: true,
             system: id,
+            shown,
         });
         sections.0.sort_by_key(|s| s.order);
         self
@@ -159,6 +187,9 @@ pub fn show_panel(world: &mut World) {
         .vscroll(true)
         .show(&ctx, |ui| {
             for section in &sections {
+                if !(section.shown)(world) {
+                    continue;
+                }
                 egui::CollapsingHeader::new(&section.title)
                     .default_open(section.default_open)
                     .show(ui, |ui| {

@@ -15,7 +15,7 @@ use crate::rig::{BlendMotions, CharacterMotions, MotionLibrary, PlayMotion, Pose
 /// Registers the "Motion library" section (order 20) and its state.
 pub fn add_section(app: &mut App) {
     app.init_resource::<MotionPanelState>()
-        .add_panel_section("Motion library", 20, motion_section);
+        .add_panel_section_for::<MotionLibrary, _>("Motion library", 20, motion_section);
 }
 
 /// What the section remembers between frames.

@@ -17,10 +17,69 @@ use crate::rig::{
     Rig, SelectedJoint,
 };
 
-/// Registers the "Pose editor" section (order 30) and its state.
+/// Registers the "Pose editor" section (order 30, shown while `RigPlugin` is added), its
+/// state and its keys.
 pub fn add_section(app: &mut App) {
     app.init_resource::<PosePanelState>()
-        .add_panel_section("Pose editor", 30, pose_section);
+        .init_resource::<PoseShortcuts>()
+        .add_systems(
+            Update,
+            pose_shortcuts
+                .run_if(resource_exists::<PoseEditor>)
+                .run_if(resource_exists::<ButtonInput<KeyCode>>)
+                .run_if(crate::walk::keyboard_free),
+        )
+        .add_panel_section_for::<PoseEditor, _>("Pose editor", 30, pose_section);
+}
+
+/// The pose editor's keys (undo and redo with Ctrl held).
+#[derive(Resource, Debug, Clone, Reflect)]
+#[reflect(Resource)]
+pub struct PoseShortcuts {
+    /// Pauses the panel's character for editing, or resumes its clip.
+    pub pause: KeyCode,
+    /// With Ctrl: undoes the last edit.
+    pub undo: KeyCode,
+    /// With Ctrl: redoes the last undone edit.
+    pub redo: KeyCode,
+}
+
+impl Default for PoseShortcuts {
+    fn default() -> Self {
+        Self {
+            pause: KeyCode::Space,
+            undo: KeyCode::KeyZ,
+            redo: KeyCode::KeyY,
+        }
+    }
+}
+
+/// Sends the [`PoseCommand`] of a pressed [`PoseShortcuts`] key.
+pub fn pose_shortcuts(
+    keys: Res<ButtonInput<KeyCode>>,
+    shortcuts: Res<PoseShortcuts>,
+    editor: Res<PoseEditor>,
+    rigs: Query<(Entity, &Rig)>,
+    editing: Query<(), With<PoseEditing>>,
+    mut commands: MessageWriter<PoseCommand>,
+) {
+    let ctrl = keys.any_pressed([KeyCode::ControlLeft, KeyCode::ControlRight]);
+    if ctrl && keys.just_pressed(shortcuts.undo) {
+        commands.write(PoseCommand::Undo);
+    }
+    if ctrl && keys.just_pressed(shortcuts.redo) {
+        commands.write(PoseCommand::Redo);
+    }
+    if !ctrl
+        && keys.just_pressed(shortcuts.pause)
+        && let Some(character) = current_character(&editor, &rigs)
+    {
+        commands.write(if editing.contains(character) {
+            PoseCommand::StopEditing { character }
+        } else {
+            PoseCommand::StartEditing { character }
+        });
+    }
 }
 
 /// What the section remembers between frames.
@@ -36,12 +95,15 @@ pub struct PosePanelState {
     pub path: String,
 }
 
-/// The character the panel works on: the selected one, else the first rig.
+/// The character the panel works on: the selected one, else [`PoseEditor::focus`], else the
+/// first rig.
 pub fn current_character(editor: &PoseEditor, rigs: &Query<(Entity, &Rig)>) -> Option<Entity> {
     editor
         .selected
         .map(|s| s.character)
-        .filter(|&c| rigs.contains(c))
+        .into_iter()
+        .chain(editor.focus)
+        .find(|&c| rigs.contains(c))
         .or_else(|| rigs.iter().map(|(e, _)| e).min())
 }
 
@@ -117,26 +179,34 @@ pub fn pose_section(InMut(ui): InMut<egui::Ui>, mut p: PoseSectionParams) {
     report_rows(ui, &p, character, &rig);
 }
 
+/// The character's state on a line of its own, then one button of fixed size that pauses or
+/// resumes: nothing the user aims at moves while a clip plays.
 fn editing_row(ui: &mut egui::Ui, p: &mut PoseSectionParams, character: Entity, rig: &Rig) {
     let editing = p.editing.contains(character);
-    ui.horizontal(|ui| {
-        if editing {
-            ui.label("Editing (animation paused)");
-            if ui.button("Resume").clicked() {
-                p.commands.write(PoseCommand::StopEditing { character });
-            }
-        } else {
-            let (motions, player) = p.players.get(rig.player).unwrap_or((None, None));
-            if let Some((clip, frame)) = playing_frame(motions, player) {
-                ui.label(format!("Playing {clip} at frame {frame}"));
+    let status = if editing {
+        "Editing (animation paused)".to_owned()
+    } else {
+        let (motions, player) = p.players.get(rig.player).unwrap_or((None, None));
+        match playing_frame(motions, player) {
+            Some((clip, frame)) => {
+                let status = format!("Playing {clip} at frame {frame}");
                 p.state.clip = clip;
                 p.state.frame = frame;
+                status
             }
-            if ui.button("Pause and edit").clicked() {
-                p.commands.write(PoseCommand::StartEditing { character });
-            }
+            None => "Not playing".to_owned(),
         }
-    });
+    };
+    ui.label(status);
+    let (text, command) = if editing {
+        ("Resume", PoseCommand::StopEditing { character })
+    } else {
+        ("Pause and edit", PoseCommand::StartEditing { character })
+    };
+    let button = egui::Button::new(text).min_size(egui::vec2(120.0, 0.0));
+    if ui.add(button).clicked() {
+        p.commands.write(command);
+    }
 }
 
 fn joint_row(ui: &mut egui::Ui, p: &mut PoseSectionParams, character: Entity, rig: &Rig) {

@@ -8,21 +8,17 @@ use bevy_egui::egui;
 use super::PanelAppExt;
 use crate::roam::{RoamDebugSettings, RoamStats};
 
-/// Registers the roaming section.
+/// Registers the roaming section (shown while `RoamPlugin` is added).
 pub fn add_section(app: &mut App) {
-    app.add_panel_section("Roaming", 40, roam_section);
+    app.add_panel_section_for::<RoamStats, _>("Roaming", 40, roam_section);
 }
 
 /// Draws the roaming section.
 pub fn roam_section(
     mut ui: InMut<egui::Ui>,
-    stats: Option<Res<RoamStats>>,
+    stats: Res<RoamStats>,
     debug: Option<ResMut<RoamDebugSettings>>,
 ) {
-    let Some(stats) = stats else {
-        ui.label("RoamPlugin is not added.");
-        return;
-    };
     match &stats.last_plan {
         Some((entity, plan)) => {
             ui.label(format!(

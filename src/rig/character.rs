@@ -154,9 +154,23 @@ impl Rig {
         transform.rotation = r;
     }
 
-    /// The world transform of model space, given the rig entity's global transform.
-    pub fn model_to_world(&self, global: &GlobalTransform) -> Mat4 {
-        global.to_matrix() * Mat4::from_quat(self.frame.inverse())
+    /// The world transform of model space, read off the first root joint: its global
+    /// transform (`root_global`) after the inverse of its model-space transform in `pose`.
+    /// Whatever stands between the rig entity and the skeleton (a `Placement` fitting a glTF
+    /// scene, an armature node scaling centimetres to metres) is included.
+    pub fn model_to_world(&self, pose: &Pose, root_global: &GlobalTransform) -> Mat4 {
+        let root = self.skeleton.roots().first().copied().unwrap_or(0);
+        let model = Mat4::from_rotation_translation(
+            pose.rotations.get(root).copied().unwrap_or(Quat::IDENTITY),
+            pose.translations.get(root).copied().unwrap_or(Vec3::ZERO),
+        );
+        root_global.to_matrix() * model.inverse()
+    }
+
+    /// The global transform of the first root joint.
+    pub fn root_global(&self, globals: &Query<&GlobalTransform>) -> Option<GlobalTransform> {
+        let root = self.skeleton.roots().first().copied().unwrap_or(0);
+        globals.get(*self.joints.get(root)?).ok().copied()
     }
 
     /// The size of the rest skeleton: the diagonal of its joints' bounding box (model units).

@@ -6,7 +6,7 @@
 use bevy::prelude::*;
 
 use super::character::Rig;
-use super::editor::PoseEditor;
+use super::editor::{PoseEditor, SelectedJoint};
 use super::picking::{BoneProxy, ProxyMaterials};
 use super::plausibility::{Issue, LimitTable, PlausibilitySettings, Report, check_pose};
 
@@ -86,7 +86,7 @@ pub fn check_poses(
 }
 
 /// Gives each bone proxy the material of its state: red when its joint offends, yellow when
-/// selected, invisible otherwise.
+/// selected, white when under the pointer, invisible otherwise.
 pub fn highlight_proxies(
     editor: Res<PoseEditor>,
     materials: Option<Res<ProxyMaterials>>,
@@ -102,13 +102,15 @@ pub fn highlight_proxies(
                 .get(proxy.joint)
                 .is_some_and(|j| !j.issues.is_empty())
         });
-        let selected = editor
-            .selected
-            .is_some_and(|s| s.character == proxy.rig && s.joint == proxy.joint);
+        let is = |joint: Option<SelectedJoint>| {
+            joint.is_some_and(|s| s.character == proxy.rig && s.joint == proxy.joint)
+        };
         let wanted = if offending {
             &materials.offending
-        } else if selected {
+        } else if is(editor.selected) {
             &materials.selected
+        } else if is(editor.hovered) {
+            &materials.hovered
         } else {
             &materials.hidden
         };
@@ -123,18 +125,25 @@ pub fn highlight_proxies(
 pub fn draw_rig_gizmos(
     mut gizmos: Gizmos,
     config: Res<PlausibilityConfig>,
-    rigs: Query<(&Rig, &PoseReport, &GlobalTransform)>,
+    rigs: Query<(&Rig, &PoseReport)>,
     joints: Query<&GlobalTransform>,
+    transforms: Query<&Transform>,
 ) {
     if !config.gizmos {
         return;
     }
-    for (rig, report, global) in &rigs {
+    for (rig, report) in &rigs {
         let report = &report.0;
         let unit = 1.0 / rig.meters_per_unit.max(1e-9);
-        let size = rig.size().max(1e-6);
+        let Some(root) = rig.root_global(&joints) else {
+            continue;
+        };
+        let pose = rig.read_pose(|e| transforms.get(e).ok().copied());
+        let to_world = rig.model_to_world(&pose, &root);
+        // Gizmo radii are in world units: the rig's size (model units) times the length of
+        // a model unit in the world (a scaled glTF rig's units are centimetres, say).
+        let size = rig.size().max(1e-6) * to_world.transform_vector3(Vec3::X).length();
         let ground = config.settings.ground * unit;
-        let to_world = rig.model_to_world(global);
         let world = |p: Vec3| to_world.transform_point3(p);
         let com = report.center_of_mass * unit;
         gizmos.sphere(

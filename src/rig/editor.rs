@@ -1,6 +1,6 @@
 //! The pose editor's state and commands: which joint is selected, how drags map to rotations
 //! (eq. 10), undo/redo, saving the pose as a key of a library clip and writing a clip back to
-//! BVH. The mouse side lives in [`picking`](super::picking); the egui side in
+//! BVH. The mouse side lives in [`pointer`](super::pointer); the egui side in
 //! `panel::pose`; both only read [`PoseEditor`] and send [`PoseCommand`]s.
 //!
 //! While a character is edited it carries [`PoseEditing`]: its `AnimationPlayer` is paused
@@ -10,6 +10,7 @@
 use std::path::PathBuf;
 
 use bevy::animation::AnimatedBy;
+use bevy::picking::pointer::PointerId;
 use bevy::prelude::*;
 
 use super::character::{BoneMapSpec, Rig};
@@ -49,8 +50,12 @@ pub struct ActiveDrag {
     pub character: Entity,
     /// The camera the drag is seen through.
     pub camera: Entity,
+    /// The pointer holding the drag.
+    pub pointer: PointerId,
     /// The window (or viewport) size `O × G` in logical pixels.
     pub window: Vec2,
+    /// Pointer motion since the drag was last applied (one delta per frame).
+    pub pending: Vec2,
     /// The eq. (10) session.
     pub session: DragSession,
 }
@@ -68,8 +73,13 @@ pub struct PoseEditor {
     pub clamp_to_limits: bool,
     /// Window size used when the pointer's target has none.
     pub window_fallback: Vec2,
+    /// The character the panel and the shortcuts act on while no joint is selected (`None`:
+    /// the first rig).
+    pub focus: Option<Entity>,
     /// The selected joint.
     pub selected: Option<SelectedJoint>,
+    /// The bone under the pointer (none while a drag is held).
+    pub hovered: Option<SelectedJoint>,
     /// The drag in progress.
     pub drag: Option<ActiveDrag>,
     /// Undo/redo of the selected character's edits.
@@ -88,7 +98,9 @@ impl Default for PoseEditor {
             form: Eq10Form::Weighted,
             clamp_to_limits: true,
             window_fallback: Vec2::new(1280.0, 720.0),
+            focus: None,
             selected: None,
+            hovered: None,
             drag: None,
             history: EditHistory::default(),
             history_character: None,

@@ -21,8 +21,8 @@
 //! * [`clip`]: pose clips ⇄ `AnimationClip`s.
 //! * [`library`]: the [`MotionLibrary`] resource.
 //! * [`playback`]: library clips retargeted onto each character, [`PlayMotion`], [`BlendMotions`].
-//! * [`picking`] and [`editor`]: bone proxies, drag observers, [`PoseEditor`], [`PoseCommand`],
-//!   [`PoseEdited`].
+//! * [`picking`], [`pointer`] and [`editor`]: bone proxies, hover / press / drag / release
+//!   with the pointer, [`PoseEditor`], [`PoseCommand`], [`PoseEdited`].
 //! * [`check`]: the per-frame [`PoseReport`], highlighted offending joints, balance gizmos.
 //! * [`RigPlugin`] registers them all.
 //!
@@ -61,6 +61,7 @@ pub mod picking;
 pub mod plausibility;
 pub mod playback;
 mod plugin;
+pub mod pointer;
 pub mod pose_edit;
 pub mod prototype;
 pub mod retarget;
@@ -77,4 +78,5 @@ pub use loader::{BvhLoadError, BvhLoader, BvhLoaderSettings, BvhMotion, BvhSourc
 pub use picking::{BoneProxy, ProxyMaterials};
 pub use playback::{BlendMotions, CharacterMotion, CharacterMotions, PlayMotion};
 pub use plugin::{RigPlugin, RigSystems};
+pub use pointer::{BoneHit, BoneRayCast};
 pub use spawn::{GltfRig, PrototypeCharacter, PrototypeParts};

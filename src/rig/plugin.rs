@@ -4,6 +4,7 @@
 use bevy::app::AnimationSystems;
 use bevy::gizmos::config::GizmoConfigStore;
 use bevy::picking::mesh_picking::MeshPickingPlugin;
+use bevy::picking::pointer::PointerInput;
 use bevy::prelude::*;
 
 use super::character::RigJoint;
@@ -11,11 +12,9 @@ use super::check::{PlausibilityConfig, check_poses, draw_rig_gizmos, highlight_p
 use super::editor::{PoseCommand, PoseEditor, apply_pose_commands};
 use super::library::{MotionLibrary, import_loaded_motions};
 use super::loader::{BvhLoader, BvhMotion, BvhSource, EXTENSIONS, RigSkeleton};
-use super::picking::{
-    BoneProxy, ProxyMaterials, drag_bone, end_bone_drag, press_bone, spawn_bone_proxies,
-    start_bone_drag,
-};
+use super::picking::{BoneProxy, ProxyMaterials, spawn_bone_proxies};
 use super::playback::{BlendMotions, PlayMotion, play_motions, sync_character_motions};
+use super::pointer::edit_with_pointer;
 use super::spawn::{build_prototypes, rig_gltf_skins};
 
 /// Character rigs, the motion library and mouse pose editing (paper III.D–E).
@@ -33,8 +32,10 @@ use super::spawn::{build_prototypes, rig_gltf_skins};
 /// ```
 #[derive(Debug, Clone, Copy)]
 pub struct RigPlugin {
-    /// Add Bevy's `MeshPickingPlugin` (not a default plugin) so bone proxies can be picked.
-    /// Turn off in apps without `PickingPlugin` (headless tests).
+    /// Add Bevy's `MeshPickingPlugin` (not a default plugin), the picking backend that makes
+    /// meshes hoverable and clickable for Bevy's pointer events. Bone editing does not need
+    /// it (it casts its own rays where a press happens); turn it off in apps without
+    /// `PickingPlugin` (headless tests).
     pub mesh_picking: bool,
 }
 
@@ -50,6 +51,9 @@ pub enum RigSystems {
     /// In [`Update`]: import loaded clips, build characters and proxies, retarget library
     /// clips onto them, handle play and editor requests.
     Prepare,
+    /// In [`Update`], after [`RigSystems::Prepare`]: hover, press, drag and release bones
+    /// with the pointer ([`pointer`](super::pointer)).
+    Pointer,
     /// In [`PostUpdate`], after animation and before transform propagation: check poses and
     /// highlight offending joints.
     Check,
@@ -67,8 +71,10 @@ impl Plugin for RigPlugin {
             .add_message::<PlayMotion>()
             .add_message::<BlendMotions>()
             .add_message::<PoseCommand>()
+            .add_message::<PointerInput>()
             .register_type::<RigJoint>()
             .register_type::<BoneProxy>()
+            .configure_sets(Update, RigSystems::Pointer.after(RigSystems::Prepare))
             .configure_sets(
                 PostUpdate,
                 RigSystems::Check
@@ -88,6 +94,7 @@ impl Plugin for RigPlugin {
                     .chain()
                     .in_set(RigSystems::Prepare),
             )
+            .add_systems(Update, edit_with_pointer.in_set(RigSystems::Pointer))
             .add_systems(
                 Update,
                 draw_rig_gizmos
@@ -100,10 +107,6 @@ impl Plugin for RigPlugin {
                     .chain()
                     .in_set(RigSystems::Check),
             )
-            .add_observer(press_bone)
-            .add_observer(start_bone_drag)
-            .add_observer(drag_bone)
-            .add_observer(end_bone_drag)
             .add_observer(rig_gltf_skins);
         if self.mesh_picking && !app.is_plugin_added::<MeshPickingPlugin>() {
             app.add_plugins(MeshPickingPlugin);

@@ -1,9 +1,12 @@
 //! Click-to-roam: a primary click on [`RoamGround`] sends every [`ClickToRoam`] entity
 //! there (needs Bevy's picking with a backend such as `MeshPickingPlugin`; the system is
-//! added by [`RoamPlugin`](super::RoamPlugin) when picking is present).
+//! added by [`RoamPlugin`](super::RoamPlugin) when picking is present). A press and release
+//! more than [`CLICK_SLOP`] pixels apart is a drag (reposing a bone, say), not a click.
 
-use bevy::picking::events::{Click, Pointer};
-use bevy::picking::pointer::PointerButton;
+use std::collections::HashMap;
+
+use bevy::picking::events::{Click, Pointer, Press};
+use bevy::picking::pointer::{PointerButton, PointerId};
 use bevy::prelude::*;
 
 use super::agent::Roam;
@@ -42,15 +45,31 @@ pub fn ground_click(
     up.any(|e| grounds.contains(e)).then_some(point)
 }
 
-/// Sends every [`ClickToRoam`] entity to the latest ground click.
+/// How far (logical pixels) the pointer may move between press and release for a click.
+pub const CLICK_SLOP: f32 = 6.0;
+
+/// Sends every [`ClickToRoam`] entity to the latest ground click (drags aside).
 pub fn roam_to_clicks(
+    mut presses: MessageReader<Pointer<Press>>,
     mut clicks: MessageReader<Pointer<Click>>,
     grounds: Query<(), With<RoamGround>>,
     parents: Query<&ChildOf>,
     mut agents: Query<&mut Roam, With<ClickToRoam>>,
+    mut pressed_at: Local<HashMap<PointerId, Vec2>>,
 ) {
+    for press in presses.read() {
+        if press.event.button == PointerButton::Primary {
+            pressed_at.insert(press.pointer_id, press.pointer_location.position);
+        }
+    }
+    let still = |c: &Pointer<Click>| {
+        pressed_at
+            .get(&c.pointer_id)
+            .is_none_or(|p| p.distance(c.pointer_location.position) <= CLICK_SLOP)
+    };
     let Some(point) = clicks
         .read()
+        .filter(|c| still(c))
         .filter_map(|c| ground_click(c, &grounds, &parents))
         .last()
     else {

@@ -4,7 +4,7 @@
 
 use bevy::prelude::*;
 
-use super::agent::RoamPath;
+use super::agent::{Roam, RoamPath};
 use super::hierarchy::Rule;
 use super::map::{Layer, RoamMap};
 
@@ -24,7 +24,7 @@ pub struct RoamDebugSettings {
     pub regions: bool,
     /// A cross on every blocked cell (up to 20,000 of them).
     pub blocked: bool,
-    /// Each agent's course (yellow) and waypoints.
+    /// Each agent's course (yellow) and waypoints, drawn on the nav grid's ground.
     pub paths: bool,
 }
 
@@ -56,7 +56,7 @@ pub(super) fn gizmos_enabled(settings: Res<RoamDebugSettings>) -> bool {
 pub(super) fn draw_gizmos(
     settings: Res<RoamDebugSettings>,
     map: Res<RoamMap>,
-    paths: Query<&RoamPath>,
+    paths: Query<(&RoamPath, Option<&Roam>)>,
     mut gizmos: Gizmos,
 ) {
     let lift = Vec3::Y * 0.03;
@@ -70,14 +70,39 @@ pub(super) fn draw_gizmos(
     }
     if settings.paths {
         let yellow = Color::srgb(1.0, 0.9, 0.1);
-        for path in &paths {
+        for (path, roam) in &paths {
             let rest = &path.points[path.next.saturating_sub(1).min(path.points.len())..];
-            gizmos.linestrip(rest.iter().map(|p| *p + lift), yellow);
+            let layer = roam.map_or(map.layers().first(), |r| map.layer_for(r.radius));
+            let on_ground = |p: Vec3| ground_point(layer, p) + lift;
+            gizmos.linestrip(ground_polyline(layer, rest).map(|p| p + lift), yellow);
             for p in rest {
-                gizmos.sphere(Isometry3d::from_translation(*p + lift), 0.05, yellow);
+                gizmos.sphere(Isometry3d::from_translation(on_ground(*p)), 0.05, yellow);
             }
         }
     }
+}
+
+/// `p` dropped onto the ground of `layer` (kept where the grid has no ground there): agents
+/// walk with a ground offset (a camera at eye height), their course is drawn on the ground.
+fn ground_point(layer: Option<&Layer>, p: Vec3) -> Vec3 {
+    let ground = layer.and_then(|l| l.nav().ground_at(l.nav().to_grid(p)));
+    Vec3::new(p.x, ground.unwrap_or(p.y), p.z)
+}
+
+/// The course through `points` sampled about once a grid cell, each sample on the ground.
+fn ground_polyline<'a>(
+    layer: Option<&'a Layer>,
+    points: &'a [Vec3],
+) -> impl Iterator<Item = Vec3> + 'a {
+    let step = layer.map_or(f32::INFINITY, |l| l.nav().settings().cell_size.max(1e-3));
+    let segments = points.windows(2).flat_map(move |w| {
+        let (a, b) = (w[0], w[1]);
+        let n = ((a.xz().distance(b.xz()) / step).ceil() as usize).clamp(1, 512);
+        (0..n).map(move |i| a.lerp(b, i as f32 / n as f32))
+    });
+    segments
+        .chain(points.last().copied())
+        .map(move |p| ground_point(layer, p))
 }
 
 fn draw_regions(layer: &Layer, lift: Vec3, gizmos: &mut Gizmos) {

@@ -408,6 +408,12 @@ type PlannerWork = (usize, Arc<Hierarchy>, Vec<(UVec2, bool)>);
 /// Starts a full build or a planner update when one is due.
 fn start_job(map: &mut RoamMap, settings: &RoamSettings, radii: Vec<f32>) {
     let pool = AsyncComputeTaskPool::get();
+    if map.full_pending && map.ground_all.is_empty() && settings.bounds.is_none() {
+        // No ground triangles (none marked, or their meshes still loading): nothing to
+        // build and nothing to warn about; the build starts when ground appears.
+        map.stats.error = Some("no RoamGround mesh triangles yet".into());
+        return;
+    }
     if map.full_pending {
         map.full_pending = false;
         map.built_with = Some((settings.clone(), radii.clone()));

@@ -1,7 +1,7 @@
 //! [`RoamPlugin`]: the nav map, planning, path following, debug gizmos and click-to-roam.
 
 use bevy::gizmos::config::GizmoConfigStore;
-use bevy::picking::events::{Click, Pointer};
+use bevy::picking::events::{Click, Pointer, Press};
 use bevy::prelude::*;
 
 use super::agent::{self, Roam, RoamStats};
@@ -139,7 +139,8 @@ impl Plugin for RoamPlugin {
             );
         }
         if app.world().contains_resource::<Messages<Pointer<Click>>>() {
-            app.add_systems(Update, click::roam_to_clicks.in_set(RoamSystems::Input));
+            app.add_message::<Pointer<Press>>()
+                .add_systems(Update, click::roam_to_clicks.in_set(RoamSystems::Input));
         }
     }
 }

@@ -57,52 +57,95 @@ pub fn temp_dir(name: &str) -> std::path::PathBuf {
     dir
 }
 
-/// Triggers the pointer events of a primary-button drag on `target` seen from `camera`, as
-/// Bevy's picking would (a window-less 800 × 600 target).
-pub fn drag(app: &mut App, target: Entity, camera: Entity, deltas: &[Vec2]) {
-    use bevy::camera::NormalizedRenderTarget;
-    use bevy::picking::backend::HitData;
-    use bevy::picking::events::{Drag, DragEnd, DragStart, Pointer};
-    use bevy::picking::pointer::{Location, PointerButton, PointerId};
-    let location = Location {
-        target: NormalizedRenderTarget::None {
-            width: 800,
-            height: 600,
-        },
-        position: Vec2::new(400.0, 300.0),
-    };
-    let hit = HitData::new(camera, 1.0, None, None);
+/// The size of the window-less render target of [`headless_camera`].
+pub const VIEW: UVec2 = UVec2::new(800, 600);
+
+/// Makes `camera` (a `Camera`) render to a window-less [`VIEW`]-sized target and fills in
+/// what Bevy's renderer would compute for it (target size, projection), so that viewport ↔
+/// world conversions and pointer ray casts work in a headless app.
+pub fn headless_camera(app: &mut App, camera: Entity) {
+    use bevy::camera::{RenderTarget, RenderTargetInfo};
     let world = app.world_mut();
-    let start = DragStart {
-        button: PointerButton::Primary,
-        hit,
-    };
-    world.trigger(Pointer::new(
-        PointerId::Mouse,
-        location.clone(),
-        start,
-        target,
-    ));
-    let mut distance = Vec2::ZERO;
-    for &delta in deltas {
-        distance += delta;
-        let drag = Drag {
-            button: PointerButton::Primary,
-            distance,
-            delta,
-        };
-        world.trigger(Pointer::new(
-            PointerId::Mouse,
-            location.clone(),
-            drag,
-            target,
-        ));
-        world.flush();
+    let projection = world.get::<Projection>(camera).cloned().unwrap_or_default();
+    let mut entity = world.entity_mut(camera);
+    entity.insert(RenderTarget::None { size: VIEW });
+    let mut cam = entity.get_mut::<Camera>().expect("a camera");
+    let mut projection = projection;
+    projection.update(VIEW.x as f32, VIEW.y as f32);
+    cam.computed.clip_from_view = projection.get_clip_from_view();
+    cam.computed.target_info = Some(RenderTargetInfo {
+        physical_size: VIEW,
+        scale_factor: 1.0,
+    });
+}
+
+/// Lets bone ray casts see entities a headless app never marks visible in a view.
+pub fn ray_casts_ignore_visibility(app: &mut App) {
+    use bevy::picking::mesh_picking::MeshPickingSettings;
+    use bevy::picking::mesh_picking::ray_cast::RayCastVisibility;
+    app.insert_resource(MeshPickingSettings {
+        require_markers: false,
+        ray_cast_visibility: RayCastVisibility::Any,
+    });
+}
+
+/// Where `point` is seen by `camera`, in pixels of its [`VIEW`].
+pub fn on_screen(app: &App, camera: Entity, point: Vec3) -> Vec2 {
+    let cam = app.world().get::<Camera>(camera).expect("a camera");
+    let global = app.world().get::<GlobalTransform>(camera).expect("placed");
+    let p = cam
+        .world_to_viewport(global, point)
+        .expect("in front of the camera");
+    assert!(
+        p.cmpge(Vec2::ZERO).all() && p.cmplt(VIEW.as_vec2()).all(),
+        "{point} is off screen at {p}"
+    );
+    p
+}
+
+/// Sends the mouse's [`PointerInput`](bevy::picking::pointer::PointerInput) stream as the OS
+/// would: the pointer starts at `from`; each entry of `frames` is what arrives in one frame
+/// (`Move` deltas move the pointer) and is followed by one update.
+pub fn pointer_frames(
+    app: &mut App,
+    from: Vec2,
+    frames: &[&[bevy::picking::pointer::PointerAction]],
+) {
+    use bevy::camera::NormalizedRenderTarget;
+    use bevy::picking::pointer::{Location, PointerAction, PointerId, PointerInput};
+    let mut position = from;
+    for actions in frames {
+        for action in *actions {
+            if let PointerAction::Move { delta } = action {
+                position += *delta;
+            }
+            let location = Location {
+                target: NormalizedRenderTarget::None {
+                    width: VIEW.x,
+                    height: VIEW.y,
+                },
+                position,
+            };
+            app.world_mut()
+                .write_message(PointerInput::new(PointerId::Mouse, location, *action));
+        }
+        app.update();
     }
-    let end = DragEnd {
-        button: PointerButton::Primary,
-        distance,
-    };
-    world.trigger(Pointer::new(PointerId::Mouse, location, end, target));
-    world.flush();
+}
+
+/// A primary-button drag at `at` by `deltas`: the pointer arrives and presses in one frame,
+/// then moves by one delta a frame and is released in a frame of its own.
+pub fn drag_at(app: &mut App, at: Vec2, deltas: &[Vec2]) {
+    use bevy::picking::pointer::{PointerAction, PointerButton};
+    let moves: Vec<[PointerAction; 1]> = deltas
+        .iter()
+        .map(|&delta| [PointerAction::Move { delta }])
+        .collect();
+    let mut frames: Vec<&[PointerAction]> = vec![&[
+        PointerAction::Move { delta: Vec2::ZERO },
+        PointerAction::Press(PointerButton::Primary),
+    ]];
+    frames.extend(moves.iter().map(|m| &m[..]));
+    frames.push(&[PointerAction::Release(PointerButton::Primary)]);
+    pointer_frames(app, at, &frames);
 }

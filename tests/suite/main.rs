@@ -7,6 +7,7 @@ mod app;
 mod architecture;
 mod corpus;
 mod lod;
+mod plugins;
 mod rig;
 mod roam;
 mod scene;

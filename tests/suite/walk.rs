@@ -21,11 +21,11 @@ use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use bevy::world_serialization::WorldSerializationPlugin;
 use bevy_walkthrough::prelude::*;
-use bevy_walkthrough::rig::{BoneProxy, RigPlugin};
+use bevy_walkthrough::rig::RigPlugin;
 use bevy_walkthrough::texturing::TexturingSettings;
 use bevy_walkthrough::walk::steer::Look;
 
-use crate::app::drag;
+use crate::app::{drag_at, headless_camera, on_screen, ray_casts_ignore_visibility};
 
 /// A window-less app with input, meshes, 60 fps of manual time and `plugins`.
 fn app_with<M>(assets: &Path, plugins: impl Plugins<M>) -> App {
@@ -270,7 +270,14 @@ fn every_plugin_runs_the_walkthrough_scene_for_300_frames_and_a_drag_reposes_a_b
     world
         .resource_mut::<MotionLibrary>()
         .load("jumps", server.load("mocap/cmu_01_01_jumps.bvh"));
-    let camera = spawn_camera(&mut app, Vec3::new(-3.0, 3.0, 15.0), Vec3::NEG_Z);
+    // Looking at the performer, as the example's viewer does.
+    let camera = spawn_camera(
+        &mut app,
+        Vec3::new(-3.0, 3.0, 15.0),
+        Vec3::new(4.5, -1.8, -7.0),
+    );
+    headless_camera(&mut app, camera);
+    ray_casts_ignore_visibility(&mut app);
     for _ in 0..300 {
         app.update();
         std::thread::sleep(Duration::from_millis(1));
@@ -307,27 +314,26 @@ fn every_plugin_runs_the_walkthrough_scene_for_300_frames_and_a_drag_reposes_a_b
     assert_eq!(lod.failed, 0);
     assert!(lod.generated + lod.pending > 0, "{lod:?}");
 
-    // A drag on the left forearm's proxy, as picking reports it, reposes that joint.
+    // A drag pressed on the left forearm (a mesh ray cast where the press is, through
+    // everything else in the meadow) reposes that joint.
     let rig = world.get::<Rig>(performer).unwrap().clone();
     let elbow = rig.skeleton.find("LeftForeArm").expect("prototype forearm");
+    let hand = rig.skeleton.find("LeftHand").expect("prototype hand");
     let before = app
         .world()
         .get::<Transform>(rig.joints[elbow])
         .unwrap()
         .rotation;
-    let proxy = {
-        let world = app.world_mut();
-        let mut proxies = world.query::<(Entity, &BoneProxy)>();
-        proxies
-            .iter(world)
-            .find(|(_, p)| p.rig == performer && p.joint == elbow)
-            .map(|(e, _)| e)
-            .expect("a proxy for the forearm")
+    let at = |j: usize| {
+        app.world()
+            .get::<GlobalTransform>(rig.joints[j])
+            .unwrap()
+            .translation()
     };
-    drag(
+    let forearm = on_screen(&app, camera, (at(elbow) + at(hand)) * 0.5);
+    drag_at(
         &mut app,
-        proxy,
-        camera,
+        forearm,
         &[Vec2::new(60.0, -30.0), Vec2::new(40.0, 10.0)],
     );
     app.update();

@@ -25,7 +25,12 @@ use bevy_walkthrough::rig::{
     ProxyMaterials, Rig, RigPlugin, RigSkeleton, SelectedJoint,
 };
 
-use crate::app::{drag, run_until, temp_dir};
+use bevy::picking::pointer::{PointerAction, PointerButton};
+
+use crate::app::{
+    drag_at, headless_camera, on_screen, pointer_frames, ray_casts_ignore_visibility, run_until,
+    temp_dir,
+};
 
 /// A headless app with assets from `dir` and the rig plugin (no renderer, no picking input).
 fn rig_app(dir: &Path) -> App {
@@ -42,6 +47,7 @@ fn rig_app(dir: &Path) -> App {
         AnimationPlugin,
         WorldSerializationPlugin,
         GltfPlugin::default(),
+        bevy_walkthrough::scene::ScenePlugin,
         RigPlugin {
             mesh_picking: false,
         },
@@ -51,9 +57,39 @@ fn rig_app(dir: &Path) -> App {
     .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
         1.0 / 60.0,
     )));
+    ray_casts_ignore_visibility(&mut app);
     app.finish();
     app.cleanup();
     app
+}
+
+/// A camera at `eye` looking at `at`, usable for pointer input in the headless app.
+fn camera_at(app: &mut App, eye: Vec3, at: Vec3) -> Entity {
+    let camera = app
+        .world_mut()
+        .spawn((
+            Camera3d::default(),
+            Transform::from_translation(eye).looking_at(at, Vec3::Y),
+        ))
+        .id();
+    headless_camera(app, camera);
+    app.update();
+    camera
+}
+
+/// The middle of the bone from joint `joint` to its first child, on screen.
+fn bone_on_screen(app: &App, camera: Entity, character: Entity, joint: usize) -> Vec2 {
+    let rig = app.world().get::<Rig>(character).unwrap();
+    let child = (0..rig.skeleton.len())
+        .find(|&c| rig.skeleton.parent(c) == Some(joint))
+        .expect("a child joint");
+    let at = |j: usize| {
+        app.world()
+            .get::<GlobalTransform>(rig.joints[j])
+            .unwrap()
+            .translation()
+    };
+    on_screen(app, camera, (at(joint) + at(child)) * 0.5)
 }
 
 const FRAMES: usize = 31;
@@ -204,27 +240,26 @@ fn dragging_a_bone_proxy_turns_its_joint_as_eq10_says() {
         .add_observer(|e: On<PoseEdited>, mut seen: ResMut<EditsSeen>| seen.0.push(*e.event()));
     let at = Transform::from_xyz(1.0, 0.0, 2.0).with_rotation(Quat::from_rotation_y(0.6));
     let character = knee_scene(&mut app, Proportions::default(), at);
-    let camera = app
-        .world_mut()
-        .spawn((
-            Camera::default(),
-            Transform::from_xyz(-1.0, 1.6, 5.0).looking_at(Vec3::new(1.0, 1.0, 2.0), Vec3::Y),
-        ))
-        .id();
+    let camera = camera_at(
+        &mut app,
+        Vec3::new(-1.0, 1.6, 5.0),
+        Vec3::new(1.0, 1.0, 2.0),
+    );
     play(&mut app, character, "knee");
     for _ in 0..10 {
         app.update();
     }
     app.world_mut().resource_mut::<PoseEditor>().clamp_to_limits = false;
     let (shoulder, shoulder_entity) = joint_entity(&app, character, "LeftArm");
-    let proxy = proxy_of(&mut app, character, shoulder);
     let rig = app.world().get::<Rig>(character).unwrap().clone();
     let start = rotation_of(&app, shoulder_entity);
     let pose = rig.read_pose(|e| app.world().get::<Transform>(e).copied());
     let parent = rig.skeleton.model_rotations(&pose)[rig.skeleton.parent(shoulder).unwrap()];
 
     let deltas = [Vec2::new(120.0, -40.0), Vec2::new(90.0, 25.0)];
-    drag(&mut app, proxy, camera, &deltas);
+    // The clip was playing: the press itself pauses it, so the pose the press saw is kept.
+    let press_at = bone_on_screen(&app, camera, character, shoulder);
+    drag_at(&mut app, press_at, &deltas);
 
     let total: Vec2 = deltas.iter().sum();
     let camera_in_model = at.rotation.inverse()
@@ -273,25 +308,165 @@ fn dragging_a_bone_proxy_turns_its_joint_as_eq10_says() {
 }
 
 #[test]
+fn at_a_few_frames_a_second_a_press_and_its_moves_in_one_frame_turn_the_pressed_bone() {
+    let dir = temp_dir("rig_low_fps");
+    write_knee_bvh(&dir);
+    let mut app = rig_app(&dir);
+    app.init_resource::<EditsSeen>()
+        .add_observer(|e: On<PoseEdited>, mut seen: ResMut<EditsSeen>| seen.0.push(*e.event()));
+    let character = knee_scene(&mut app, Proportions::default(), Transform::default());
+    let camera = camera_at(&mut app, Vec3::new(0.0, 1.2, 4.0), Vec3::new(0.0, 1.0, 0.0));
+    play(&mut app, character, "knee");
+    for _ in 0..5 {
+        app.update();
+    }
+    app.world_mut().resource_mut::<PoseEditor>().clamp_to_limits = false;
+    let (elbow, elbow_entity) = joint_entity(&app, character, "LeftForeArm");
+    let forearm = SelectedJoint {
+        character,
+        joint: elbow,
+    };
+    // Hovering the forearm highlights it.
+    let over = bone_on_screen(&app, camera, character, elbow);
+    pointer_frames(
+        &mut app,
+        over,
+        &[&[PointerAction::Move { delta: Vec2::ZERO }]],
+    );
+    assert_eq!(app.world().resource::<PoseEditor>().hovered, Some(forearm));
+    let hovered_material = app.world().resource::<ProxyMaterials>().hovered.clone();
+    let world = app.world_mut();
+    let mut proxies = world.query::<(&BoneProxy, &MeshMaterial3d<StandardMaterial>)>();
+    let lit: Vec<usize> = proxies
+        .iter(world)
+        .filter(|(p, m)| p.rig == character && m.0 == hovered_material)
+        .map(|(p, _)| p.joint)
+        .collect();
+    assert_eq!(lit, vec![elbow], "only the hovered bone is lit");
+
+    // One slow frame brings the press and three moves (the pointer ends far from the arm),
+    // the next two more moves, the last the release.
+    let start = rotation_of(&app, elbow_entity);
+    let rig = app.world().get::<Rig>(character).unwrap().clone();
+    let pose = rig.read_pose(|e| app.world().get::<Transform>(e).copied());
+    let parent = rig.skeleton.model_rotations(&pose)[rig.skeleton.parent(elbow).unwrap()];
+    let mv = |x: f32, y: f32| PointerAction::Move {
+        delta: Vec2::new(x, y),
+    };
+    let press = PointerAction::Press(PointerButton::Primary);
+    let release = PointerAction::Release(PointerButton::Primary);
+    pointer_frames(
+        &mut app,
+        over,
+        &[
+            &[press, mv(40.0, -10.0), mv(60.0, -20.0), mv(50.0, -30.0)],
+            &[mv(30.0, -10.0), mv(20.0, 0.0)],
+            &[release],
+        ],
+    );
+    let editor = app.world().resource::<PoseEditor>();
+    assert_eq!(editor.selected, Some(forearm), "the bone under the press");
+    assert!(editor.drag.is_none() && editor.history.can_undo());
+    assert_eq!(
+        app.world().resource::<EditsSeen>().0.len(),
+        2,
+        "one edit per frame that moved"
+    );
+    let total = Vec2::new(200.0, -70.0);
+    let camera_in_model = rig.frame
+        * app
+            .world()
+            .get::<GlobalTransform>(camera)
+            .unwrap()
+            .rotation();
+    let world_turn = Eq10::trackball(Vec2::new(800.0, 600.0)).rotation(total, camera_in_model);
+    let expected = (parent.inverse() * world_turn * parent * start).normalize();
+    let got = rotation_of(&app, elbow_entity);
+    assert!(
+        got.angle_between(expected) < 1e-4,
+        "joint {got:?}, eq. 10 for the whole drag says {expected:?}"
+    );
+    assert!(got.angle_between(start) > 10f32.to_radians());
+
+    // Nobody resumed: the character stays paused with the edit.
+    for _ in 0..30 {
+        app.update();
+    }
+    assert!(app.world().get::<PoseEditing>(character).is_some());
+    assert!(rotation_of(&app, elbow_entity).angle_between(expected) < 1e-5);
+    // The drag is one undo step.
+    app.world_mut().write_message(PoseCommand::Undo);
+    app.update();
+    assert!(rotation_of(&app, elbow_entity).angle_between(start) < 1e-5);
+
+    // A press beside the character selects nothing and pauses nothing.
+    app.world_mut()
+        .write_message(PoseCommand::StopEditing { character });
+    app.update();
+    app.world_mut().resource_mut::<PoseEditor>().selected = None;
+    drag_at(&mut app, Vec2::new(20.0, 20.0), &[Vec2::new(50.0, 50.0)]);
+    assert!(app.world().get::<PoseEditing>(character).is_none());
+    assert_eq!(app.world().resource::<PoseEditor>().selected, None);
+}
+
+#[test]
+fn a_placed_gltf_rigs_model_space_lands_on_its_joints() {
+    use bevy_walkthrough::scene::{Fit, Placement};
+    let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets");
+    let mut app = rig_app(&assets);
+    let server = app.world().resource::<AssetServer>().clone();
+    // As in the walkthrough: the glTF scene (centimetres) fitted and turned by Placement
+    // under a moving parent, so nothing between the rig entity and the skeleton is identity.
+    app.world_mut().spawn((
+        Transform::from_xyz(-8.0, 0.5, 6.0),
+        Visibility::default(),
+        children![(
+            WorldAssetRoot(server.load(GltfAssetLabel::Scene(0).from_asset("models/Fox.glb"))),
+            GltfRig {
+                meters_per_unit: 0.01,
+                ..default()
+            },
+            Placement::new(Fit::Height(0.75)).rotated(Quat::from_rotation_y(2.0)),
+        )],
+    ));
+    run_until(&mut app, 5000, |w| {
+        let mut rigs = w.query::<&Rig>();
+        rigs.iter(w).next().is_some()
+    });
+    for _ in 0..3 {
+        app.update();
+    }
+    let world = app.world_mut();
+    let rig = world.query::<&Rig>().iter(world).next().unwrap().clone();
+    let pose = rig.read_pose(|e| world.get::<Transform>(e).copied());
+    let global = |j: usize| *world.get::<GlobalTransform>(rig.joints[j]).unwrap();
+    let root = rig.skeleton.roots()[0];
+    let to_world = rig.model_to_world(&pose, &global(root));
+    let scale = to_world.transform_vector3(Vec3::X).length();
+    assert!(
+        (0.001..0.1).contains(&scale),
+        "centimetres, fitted: {scale}"
+    );
+    for (j, p) in rig.skeleton.model_positions(&pose).iter().enumerate() {
+        let got = to_world.transform_point3(*p);
+        let want = global(j).translation();
+        assert!(got.distance(want) < 1e-3, "joint {j}: {got} vs {want}");
+    }
+}
+
+#[test]
 fn drags_are_clamped_to_joint_limits() {
     let dir = temp_dir("rig_clamp");
     write_knee_bvh(&dir);
     let mut app = rig_app(&dir);
     let character = knee_scene(&mut app, Proportions::default(), Transform::default());
     // Facing the character (from +Z): screen right is its left (+X), the knee's axis.
-    let camera = app
-        .world_mut()
-        .spawn((
-            Camera::default(),
-            Transform::from_xyz(0.0, 0.6, 4.0).looking_at(Vec3::new(0.0, 0.6, 0.0), Vec3::Y),
-        ))
-        .id();
-    app.update();
+    let camera = camera_at(&mut app, Vec3::new(0.0, 0.6, 4.0), Vec3::new(0.0, 0.6, 0.0));
     let (knee, knee_entity) = joint_entity(&app, character, "LeftLeg");
-    let proxy = proxy_of(&mut app, character, knee);
     // Dragging the shin up the screen pitches it about screen right by −30° (eq. 10,
     // trackball): a hyper-extension of the knee, far past its −10° limit.
-    drag(&mut app, proxy, camera, &[Vec2::new(0.0, -300.0)]);
+    let shin = bone_on_screen(&app, camera, character, knee);
+    drag_at(&mut app, shin, &[Vec2::new(0.0, -300.0)]);
     let got = rotation_of(&app, knee_entity);
     let config = app
         .world()

@@ -1,0 +1,247 @@
+//! Every plugin alone and beside the others: each is added on its own to a headless app (what
+//! `DefaultPlugins` gives a game, less the window and the renderer) holding content of every
+//! concern, and runs frames; the panel's sections draw in an egui frame with and without the
+//! plugins they report on. Also: the README's snippet is `examples/quickstart.rs`.
+
+use std::path::Path;
+use std::time::Duration;
+
+use bevy::animation::AnimationPlugin;
+use bevy::app::Plugins;
+use bevy::asset::AssetPlugin;
+use bevy::gltf::GltfPlugin;
+use bevy::image::ImagePlugin;
+use bevy::input::InputPlugin;
+use bevy::mesh::MeshPlugin;
+use bevy::picking::DefaultPickingPlugins;
+use bevy::prelude::*;
+use bevy::time::TimeUpdateStrategy;
+use bevy::world_serialization::WorldSerializationPlugin;
+use bevy_walkthrough::prelude::*;
+use bevy_walkthrough::texturing::TexturingSettings;
+
+/// A headless app with Bevy's non-window plugins, `plugins`, and one thing of every concern:
+/// a `.3ds` scene with `AutoLod` on the ground, a prototype character, a roaming agent, a
+/// walking camera and a small landscape.
+fn app_with<M>(plugins: impl Plugins<M>) -> App {
+    let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets");
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        TransformPlugin,
+        InputPlugin,
+        AssetPlugin {
+            file_path: assets.to_string_lossy().into_owned(),
+            ..default()
+        },
+        ImagePlugin::default(),
+        MeshPlugin,
+        AnimationPlugin,
+        WorldSerializationPlugin,
+        GltfPlugin::default(),
+        WindowPlugin {
+            primary_window: None,
+            exit_condition: bevy::window::ExitCondition::DontExit,
+            ..default()
+        },
+        DefaultPickingPlugins,
+    ))
+    .init_asset::<StandardMaterial>()
+    // bevy_egui's plugin registers its shaders even where nothing renders.
+    .init_asset::<bevy::shader::Shader>()
+    .register_type::<MeshMaterial3d<StandardMaterial>>()
+    .insert_resource(TexturingSettings {
+        texture_size: 16,
+        sky_size: 8,
+        ..default()
+    })
+    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
+        1.0 / 60.0,
+    )))
+    .add_plugins(plugins);
+    app.finish();
+    app.cleanup();
+    let world = app.world_mut();
+    let server = world.resource::<AssetServer>().clone();
+    world.spawn((
+        WorldAssetRoot(server.load(ThreeDsAssetLabel::Scene(0).from_asset("models/fels.3ds"))),
+        Placement::new(Fit::Height(1.0)).at(Vec3::new(3.0, 0.0, 0.0)),
+        AutoLod::default(),
+        RoamObstacle,
+    ));
+    let floor = world
+        .resource_mut::<Assets<Mesh>>()
+        .add(Plane3d::default().mesh().size(20.0, 20.0));
+    world.spawn((Mesh3d(floor), RoamGround));
+    world.spawn(PrototypeCharacter::default());
+    world.spawn((
+        Transform::from_xyz(-3.0, 0.0, 0.0),
+        Roam::to(Vec3::new(-3.0, 0.0, 5.0)),
+    ));
+    world.spawn((
+        Camera3d::default(),
+        WalkCamera::default(),
+        Transform::from_xyz(0.0, 1.7, 6.0),
+    ));
+    world.spawn(Landscape::default());
+    if let Some(mut library) = world.get_resource_mut::<MotionLibrary>() {
+        library.load("jumps", server.load("mocap/cmu_01_01_jumps.bvh"));
+    }
+    app
+}
+
+fn run_frames(app: &mut App, frames: usize) {
+    for _ in 0..frames {
+        app.update();
+        std::thread::sleep(Duration::from_millis(1));
+    }
+}
+
+/// The plugins of the crate by name, each built fresh.
+fn plugin(name: &str, app: &mut App) {
+    match name {
+        "scene" => app.add_plugins(ScenePlugin),
+        "rig" => app.add_plugins(RigPlugin::default()),
+        "lod" => app.add_plugins(LodPlugin),
+        "roam" => app.add_plugins(RoamPlugin),
+        "texturing" => app.add_plugins(TexturingPlugin),
+        "walk" => app.add_plugins(WalkPlugin),
+        #[cfg(feature = "panel")]
+        "panel" => app.add_plugins(PanelPlugin),
+        other => panic!("no plugin {other}"),
+    };
+}
+
+const PLUGINS: &[&str] = &[
+    "scene",
+    "rig",
+    "lod",
+    "roam",
+    "texturing",
+    "walk",
+    #[cfg(feature = "panel")]
+    "panel",
+];
+
+#[test]
+fn every_plugin_runs_alone_and_with_the_others() {
+    for &name in PLUGINS {
+        let mut app = app_with(|app: &mut App| plugin(name, app));
+        run_frames(&mut app, 40);
+    }
+    let mut all = app_with(|app: &mut App| {
+        for &name in PLUGINS {
+            plugin(name, app);
+        }
+    });
+    run_frames(&mut all, 40);
+    // What each plugin owns is there when it is added, and only then.
+    let alone = app_with(RoamPlugin);
+    assert!(alone.world().contains_resource::<RoamStats>());
+    assert!(!alone.world().contains_resource::<MotionLibrary>());
+}
+
+#[test]
+fn the_rig_plugin_alone_rigs_the_prototype_and_plays_from_the_library() {
+    let mut app = app_with(RigPlugin::default());
+    let started = std::time::Instant::now();
+    loop {
+        run_frames(&mut app, 5);
+        let world = app.world_mut();
+        let prepared = world
+            .query::<&bevy_walkthrough::rig::CharacterMotions>()
+            .iter(world)
+            .any(|m| m.get("jumps").is_some());
+        if prepared {
+            break;
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "the clip never became playable"
+        );
+    }
+}
+
+#[cfg(feature = "panel")]
+mod panel {
+    use bevy::ecs::system::RunSystemOnce;
+    use bevy::prelude::*;
+    use bevy_egui::egui;
+    use bevy_walkthrough::panel::PanelSections;
+
+    use super::{PLUGINS, app_with, plugin, run_frames};
+
+    /// Draws every section the panel shows in `app` into one egui frame; returns the titles.
+    fn draw_sections(app: &mut App) -> Vec<String> {
+        let sections = app.world().resource::<PanelSections>().0.clone();
+        let ctx = egui::Context::default();
+        let world = app.world_mut();
+        let mut drawn = Vec::new();
+        let mut output = ctx.run_ui(egui::RawInput::default(), |ui| {
+            for section in &sections {
+                if !(section.shown)(world) {
+                    continue;
+                }
+                world
+                    .run_system_with(section.system, ui)
+                    .unwrap_or_else(|e| panic!("section {}: {e}", section.title));
+                drawn.push(section.title.clone());
+            }
+        });
+        output.textures_delta.clear(); // nothing renders them here
+        drawn
+    }
+
+    #[test]
+    fn the_panel_alone_and_beside_each_plugin_draws_only_sections_that_work() {
+        let mut alone = app_with(bevy_walkthrough::panel::PanelPlugin);
+        run_frames(&mut alone, 10);
+        let drawn = draw_sections(&mut alone);
+        assert_eq!(
+            drawn,
+            ["Scene", "Frame time"],
+            "no plugin, no section of it"
+        );
+        // The help overlay's parameters are there without WalkPlugin (it runs in egui's
+        // pass, which a window-less app never has: run it here).
+        let help: Result<Result, _> = alone
+            .world_mut()
+            .run_system_once(bevy_walkthrough::panel::help::show_help);
+        assert!(help.is_ok(), "{:?}", help.err());
+        for &name in PLUGINS.iter().filter(|&&n| n != "panel") {
+            let mut app = app_with(|app: &mut App| {
+                plugin(name, app);
+                plugin("panel", app);
+            });
+            run_frames(&mut app, 10);
+            let drawn = draw_sections(&mut app);
+            let wanted: &[&str] = match name {
+                "rig" => &["Motion library", "Pose editor"],
+                "lod" => &["Level of detail"],
+                "roam" => &["Roaming"],
+                _ => &[],
+            };
+            for title in wanted {
+                assert!(drawn.iter().any(|d| d == title), "{name}: {drawn:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn the_readme_snippet_is_the_quickstart_example() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).expect("README.md");
+    let example =
+        std::fs::read_to_string(root.join("examples/quickstart.rs")).expect("quickstart.rs");
+    let first_line = example.lines().next().expect("a first line");
+    let start = readme
+        .find(first_line)
+        .expect("the README shows examples/quickstart.rs");
+    let block = &readme[start..];
+    let block = &block[..block.find("```").expect("the code block ends")];
+    assert_eq!(
+        block, example,
+        "README snippet and examples/quickstart.rs differ"
+    );
+}
