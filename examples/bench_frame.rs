@@ -138,16 +138,20 @@ fn main() {
             s.set_executor(SingleThreadedExecutor::new());
         });
     }
+    // The crate's order in Update (docs: the *Systems sets of each plugin).
     let update = [
-        ("texturing", TexturingSystems::Spawn.intern()),
-        ("texturing", TexturingSystems::Animate.intern()),
-        ("lod", LodSystems::Generate.intern()),
+        ("scene", SceneSystems::Autoplay.intern()),
         ("rig", RigSystems::Prepare.intern()),
+        ("rig", RigSystems::Pointer.intern()),
         ("roam", RoamSystems::Map.intern()),
         ("roam", RoamSystems::Input.intern()),
         ("roam", RoamSystems::Plan.intern()),
         ("roam", RoamSystems::Move.intern()),
-        ("walk", WalkSystems.intern()),
+        ("walk", WalkSystems::Steer.intern()),
+        ("rig", RigSystems::Gizmos.intern()),
+        ("texturing", TexturingSystems::Spawn.intern()),
+        ("texturing", TexturingSystems::Animate.intern()),
+        ("lod", LodSystems::Generate.intern()),
     ];
     time_chain(&mut app, Update, &update);
     let post_update = [

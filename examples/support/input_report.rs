@@ -6,8 +6,10 @@
 //! 1. `{"event": "ready"}` once the example says its scene is ready ([`InputReport::ready`]);
 //! 2. when the [`Reported`] character is paused for editing (the user pressed the pause key),
 //!    `DIR/before.png` is saved and `{"event": "paused", "press", "to", ...}` printed: where
-//!    the left forearm shows on screen (a point the ray cast finds it at) and a point to drag
-//!    it to (300 px across the bone, upwards);
+//!    the forearm (left or right, whichever is longer on screen) shows (a point the ray cast
+//!    finds it at) and a point to drag it to (300 px across the bone, upwards);
+//!    When neither forearm shows (the upper arm or the hand hides it), `{"event": "retry"}`
+//!    asks for a resume and a new pause instead;
 //! 3. a few frames after a bone drag ends, `DIR/after.png` is saved and
 //!    `{"event": "dragged", "selected", "euler_before", "euler_after", "turned_degrees",
 //!    "drag_px", "eq10_degrees", "eq10_axis_agreement" (cosine between the joint's turn in
@@ -41,6 +43,10 @@ pub struct InputReport {
     before: Option<Before>,
     /// The drag the check is asked to make (`to − press`).
     drag: Vec2,
+    /// "Left" or "Right": the forearm that shows longer on screen when paused.
+    side: Option<&'static str>,
+    /// Where on it to press.
+    press: Vec2,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -48,6 +54,7 @@ enum Stage {
     Loading,
     Ready,
     Settling(u32),
+    Retry,
     Armed,
     Dragging,
     Released(u32),
@@ -74,6 +81,8 @@ impl InputReport {
             stage: Stage::Loading,
             before: None,
             drag: Vec2::ZERO,
+            side: None,
+            press: Vec2::ZERO,
         }
     }
 }
@@ -118,16 +127,21 @@ fn report(
     let Ok((rig, editing)) = characters.single() else {
         return;
     };
-    let find = |name: &str| rig.skeleton.find(name);
-    let (Some(elbow), Some(hand), Some(head)) =
-        (find("LeftForeArm"), find("LeftHand"), find("Head"))
-    else {
-        return;
-    };
     let on_screen = |joint: usize| {
         let (camera, eye) = cameras.iter().find(|(c, _)| c.is_active)?;
         let at = globals.get(rig.joints[joint]).ok()?.translation();
         camera.world_to_viewport(eye, at).ok()
+    };
+    let find = |name: &str| rig.skeleton.find(name);
+    let forearm = |side: &str| {
+        Some((
+            find(&format!("{side}ForeArm"))?,
+            find(&format!("{side}Hand"))?,
+        ))
+    };
+    let side = report.side.unwrap_or("Left");
+    let (Some((elbow, hand)), Some(head)) = (forearm(side), find("Head")) else {
+        return;
     };
     let limb = || {
         Some(Limb {
@@ -153,6 +167,56 @@ fn report(
         }
         Stage::Ready if editing => Stage::Settling(0),
         Stage::Settling(n) if n < SETTLE => Stage::Settling(n + 1),
+        Stage::Settling(_) if report.side.is_none() => {
+            // The forearm the check presses: of those the ray cast finds somewhere along the
+            // bone (not hidden by the upper arm or the hand), the longer on screen.
+            let Some(target) = WindowRef::Primary.normalize(Some(window_entity)) else {
+                return;
+            };
+            let mut best: Option<(f32, &'static str, Vec2)> = None;
+            for side in ["Left", "Right"] {
+                let Some((e, h)) = forearm(side) else {
+                    continue;
+                };
+                let (Some(a), Some(b)) = (on_screen(e), on_screen(h)) else {
+                    continue;
+                };
+                let mut hits = |p: Vec2| {
+                    let location = Location {
+                        target: NormalizedRenderTarget::Window(target),
+                        position: p,
+                    };
+                    bones
+                        .bone_at(&location)
+                        .is_some_and(|hit| hit.bone.joint == e)
+                };
+                // A point where the forearm is hit 2 px round it too, else anywhere it is.
+                let along = [0.7, 0.8, 0.6, 0.9, 0.5, 0.4, 0.95, 0.3].map(|t| a.lerp(b, t));
+                let round = [Vec2::ZERO, Vec2::X, -Vec2::X, Vec2::Y, -Vec2::Y].map(|d| d * 2.0);
+                let press = along
+                    .into_iter()
+                    .find(|&p| round.iter().all(|&d| hits(p + d)))
+                    .or_else(|| along.into_iter().find(|&p| hits(p)));
+                if let Some(press) = press
+                    && best.is_none_or(|(length, ..)| a.distance(b) > length)
+                {
+                    best = Some((a.distance(b), side, press));
+                }
+            }
+            match best {
+                Some((_, side, press)) => {
+                    report.side = Some(side);
+                    report.press = press;
+                    Stage::Settling(SETTLE)
+                }
+                None => {
+                    // Both forearms hidden in this pose: the user resumes and pauses again.
+                    println!("{{\"event\": \"retry\"}}");
+                    Stage::Retry
+                }
+            }
+        }
+        Stage::Retry if !editing => Stage::Ready,
         Stage::Settling(_) => {
             let Some(limb) = limb() else {
                 return;
@@ -162,24 +226,7 @@ fn report(
                 world: world_rotation,
                 hand: limb.hand,
             });
-            // Press where the forearm shows (not hidden by the upper arm or the hand).
-            let Some(target) = WindowRef::Primary.normalize(Some(window_entity)) else {
-                return;
-            };
-            let mut visible = |p: Vec2| {
-                let location = Location {
-                    target: NormalizedRenderTarget::Window(target),
-                    position: p,
-                };
-                bones
-                    .bone_at(&location)
-                    .is_some_and(|hit| hit.bone.joint == elbow)
-            };
-            let press = [0.7, 0.8, 0.6, 0.9, 0.5, 0.4]
-                .map(|t| limb.elbow.lerp(limb.hand, t))
-                .into_iter()
-                .find(|&p| visible(p))
-                .unwrap_or((limb.elbow + limb.hand) * 0.5);
+            let press = report.press;
             let across = (limb.hand - limb.elbow).perp().normalize_or(Vec2::Y);
             let across = if across.y > 0.0 { -across } else { across };
             // Eq. (10) turns a joint 90° for a drag across the whole window: 300 px is about
@@ -187,7 +234,7 @@ fn report(
             let to = (press + across * 300.0).clamp(Vec2::splat(20.0), window - 20.0);
             report.drag = to.round() - press.round();
             let line = format!(
-                "{{\"event\": \"paused\", \"joint\": \"LeftForeArm\", \"press\": {}, \"to\": {}, \"elbow\": {}, \"hand\": {}, \"still\": {}, \"euler\": {}}}",
+                "{{\"event\": \"paused\", \"joint\": \"{side}ForeArm\", \"press\": {}, \"to\": {}, \"elbow\": {}, \"hand\": {}, \"still\": {}, \"euler\": {}}}",
                 json(press),
                 json(to),
                 json(limb.elbow),

@@ -21,6 +21,7 @@
 
 use std::ops::Range;
 
+use bevy::app::AnimationSystems;
 use bevy::camera::visibility::VisibilityRange;
 use bevy::light::{NotShadowCaster, NotShadowReceiver};
 use bevy::mesh::morph::MeshMorphWeights;
@@ -133,9 +134,12 @@ pub struct LodTask(Task<Result<LodChain, String>>);
 /// System sets of [`LodPlugin`].
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum LodSystems {
-    /// Propagates, starts and finishes chains, then updates [`LodStats`] (in [`Update`]).
+    /// Propagates, starts and finishes chains, then updates [`LodStats`] (in [`Update`],
+    /// after [`TexturingSystems::Animate`](crate::texturing::TexturingSystems::Animate): new
+    /// levels start from this frame's morph weights).
     Generate,
-    /// Copies each morphing mesh's [`MeshMorphWeights`] to its levels (in [`PostUpdate`]).
+    /// Copies each morphing mesh's [`MeshMorphWeights`] to its levels (in [`PostUpdate`],
+    /// after Bevy's [`AnimationSystems`] wrote the weights and before transform propagation).
     FollowMorphWeights,
 }
 
@@ -158,6 +162,16 @@ impl Plugin for LodPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<LodView>()
             .init_resource::<LodStats>()
+            .configure_sets(
+                Update,
+                LodSystems::Generate.after(crate::texturing::TexturingSystems::Animate),
+            )
+            .configure_sets(
+                PostUpdate,
+                LodSystems::FollowMorphWeights
+                    .after(AnimationSystems)
+                    .before(TransformSystems::Propagate),
+            )
             .add_systems(
                 Update,
                 (propagate, start, finish, stats)

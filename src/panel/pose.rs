@@ -27,7 +27,8 @@ pub fn add_section(app: &mut App) {
             pose_shortcuts
                 .run_if(resource_exists::<PoseEditor>)
                 .run_if(resource_exists::<ButtonInput<KeyCode>>)
-                .run_if(crate::walk::keyboard_free),
+                .run_if(crate::walk::keyboard_free)
+                .before(crate::rig::RigSystems::Prepare),
         )
         .add_panel_section_for::<PoseEditor, _>("Pose editor", 30, pose_section);
 }

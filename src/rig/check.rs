@@ -86,7 +86,7 @@ pub fn check_poses(
 }
 
 /// Gives each bone proxy the material of its state: red when its joint offends, yellow when
-/// selected, white when under the pointer, invisible otherwise.
+/// selected, light blue when under the pointer, invisible otherwise.
 pub fn highlight_proxies(
     editor: Res<PoseEditor>,
     materials: Option<Res<ProxyMaterials>>,

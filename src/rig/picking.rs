@@ -4,7 +4,7 @@
 //! capsule from the joint to its child, a child entity of the joint so it follows the
 //! animated pose, drawn with a fully transparent material (invisible, yet seen by ray casts,
 //! which skip hidden entities) and tinted by
-//! [`highlight_proxies`](super::check::highlight_proxies): white under the pointer, yellow
+//! [`highlight_proxies`](super::check::highlight_proxies): light blue under the pointer, yellow
 //! when selected, red when its joint fails the plausibility check. A proxy edits its joint
 //! (the bone's parent end): the bone swings about the joint. The pointer side (press, drag,
 //! release) is [`pointer`](super::pointer).
@@ -53,7 +53,7 @@ impl FromWorld for ProxyMaterials {
         };
         Self {
             hidden: material(Color::srgba(1.0, 1.0, 1.0, 0.0)),
-            hovered: material(Color::srgba(1.0, 1.0, 1.0, 0.3)),
+            hovered: material(Color::srgba(0.3, 0.8, 1.0, 0.35)),
             selected: material(Color::srgba(1.0, 0.85, 0.1, 0.35)),
             offending: material(Color::srgba(1.0, 0.1, 0.1, 0.45)),
         }

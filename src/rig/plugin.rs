@@ -51,11 +51,17 @@ pub enum RigSystems {
     /// In [`Update`]: import loaded clips, build characters and proxies, retarget library
     /// clips onto them, handle play and editor requests.
     Prepare,
-    /// In [`Update`], after [`RigSystems::Prepare`]: hover, press, drag and release bones
-    /// with the pointer ([`pointer`](super::pointer)).
+    /// In [`Update`], after [`RigSystems::Prepare`] and before roaming
+    /// ([`RoamSystems::Map`](crate::roam::RoamSystems::Map)): hover, press, drag and release
+    /// bones with the pointer ([`pointer`](super::pointer)).
     Pointer,
-    /// In [`PostUpdate`], after animation and before transform propagation: check poses and
-    /// highlight offending joints.
+    /// In [`Update`], after [`RigSystems::Pointer`] and the walk camera
+    /// ([`WalkSystems::Steer`](crate::walk::WalkSystems::Steer)): balance gizmos (only where
+    /// the app has gizmos).
+    Gizmos,
+    /// In [`PostUpdate`], after animation and placement
+    /// ([`SceneSystems::Place`](crate::scene::SceneSystems::Place)), before transform
+    /// propagation: check poses and highlight offending joints.
     Check,
 }
 
@@ -74,11 +80,20 @@ impl Plugin for RigPlugin {
             .add_message::<PointerInput>()
             .register_type::<RigJoint>()
             .register_type::<BoneProxy>()
-            .configure_sets(Update, RigSystems::Pointer.after(RigSystems::Prepare))
+            .configure_sets(
+                Update,
+                (
+                    RigSystems::Prepare,
+                    RigSystems::Pointer.before(crate::roam::RoamSystems::Map),
+                    RigSystems::Gizmos.after(crate::walk::WalkSystems::Steer),
+                )
+                    .chain(),
+            )
             .configure_sets(
                 PostUpdate,
                 RigSystems::Check
                     .after(AnimationSystems)
+                    .after(crate::scene::SceneSystems::Place)
                     .before(TransformSystems::Propagate),
             )
             .add_systems(
@@ -99,7 +114,7 @@ impl Plugin for RigPlugin {
                 Update,
                 draw_rig_gizmos
                     .run_if(resource_exists::<GizmoConfigStore>)
-                    .after(RigSystems::Prepare),
+                    .in_set(RigSystems::Gizmos),
             )
             .add_systems(
                 PostUpdate,

@@ -24,7 +24,7 @@ use glam::{Mat4, Vec2, Vec3};
 use thiserror::Error;
 
 use super::skeleton::{Controller, ControllerTarget, Joint, JointTransform, Skeleton, Skin};
-pub use super::tube::SkinnedMesh;
+pub use super::tube::SkinnedGeometry;
 use super::tube::{At, Knot, Tube, sweep};
 
 /// Height and body proportions of a prototype. Multipliers are relative to the default body.
@@ -125,7 +125,7 @@ pub struct Prototype {
     /// The skeleton (CMU layout).
     pub skeleton: Skeleton,
     /// The skinned mesh.
-    pub mesh: SkinnedMesh,
+    pub mesh: SkinnedGeometry,
     /// Inverse bind matrices (bound at rest).
     pub inverse_bind: Vec<Mat4>,
     /// Named handles.
@@ -343,7 +343,7 @@ pub fn build(proportions: &Proportions) -> Result<Prototype, PrototypeError> {
     proportions.validate()?;
     let skeleton = skeleton(proportions);
     let rest = skeleton.model_positions(&skeleton.rest_pose());
-    let mut mesh = SkinnedMesh::default();
+    let mut mesh = SkinnedGeometry::default();
     for tube in body_tubes(proportions) {
         sweep(&tube, &rest, proportions.height, &mut mesh);
     }

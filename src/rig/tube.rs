@@ -12,9 +12,10 @@
 
 use glam::{Vec2, Vec3};
 
-/// A skinned mesh as plain arrays (ready for a Bevy `Mesh` with joint attributes).
+/// A skinned mesh as plain arrays (ready for a Bevy `Mesh` with joint attributes; Bevy's
+/// `SkinnedMesh` component then binds it to joint entities).
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct SkinnedMesh {
+pub struct SkinnedGeometry {
     /// Bind-pose positions.
     pub positions: Vec<[f32; 3]>,
     /// Unit normals.
@@ -72,7 +73,7 @@ struct Ring {
 }
 
 /// Sweeps a tube into the mesh.
-pub(super) fn sweep(tube: &Tube, rest: &[Vec3], height: f32, mesh: &mut SkinnedMesh) {
+pub(super) fn sweep(tube: &Tube, rest: &[Vec3], height: f32, mesh: &mut SkinnedGeometry) {
     if tube.knots.len() < 2 {
         return;
     }
@@ -110,7 +111,7 @@ pub(super) fn sweep(tube: &Tube, rest: &[Vec3], height: f32, mesh: &mut SkinnedM
 }
 
 fn push_vertex(
-    mesh: &mut SkinnedMesh,
+    mesh: &mut SkinnedGeometry,
     p: Vec3,
     n: Vec3,
     uv: [f32; 2],
@@ -125,10 +126,10 @@ fn push_vertex(
 }
 
 /// Replaces ring normals by the surface normal from neighbouring vertices (accounts for taper).
-fn fix_normals(mesh: &mut SkinnedMesh, base: u32, ring_count: usize) {
+fn fix_normals(mesh: &mut SkinnedGeometry, base: u32, ring_count: usize) {
     let row = AROUND + 1;
     let at = |r: usize, i: usize| base as usize + 1 + r * row + i;
-    let p = |idx: usize, m: &SkinnedMesh| Vec3::from_array(m.positions[idx]);
+    let p = |idx: usize, m: &SkinnedGeometry| Vec3::from_array(m.positions[idx]);
     let start_pole = base as usize;
     let end_pole = at(ring_count, 0);
     for r in 0..ring_count {
@@ -155,7 +156,7 @@ fn fix_normals(mesh: &mut SkinnedMesh, base: u32, ring_count: usize) {
 }
 
 /// Triangles between consecutive rings and the two poles, outward-facing.
-fn triangulate(mesh: &mut SkinnedMesh, base: u32, ring_count: usize) {
+fn triangulate(mesh: &mut SkinnedGeometry, base: u32, ring_count: usize) {
     let row = (AROUND + 1) as u32;
     let at = |r: usize, i: usize| base + 1 + r as u32 * row + i as u32;
     let end_pole = at(ring_count, 0);

@@ -1,5 +1,6 @@
 //! [`ScenePlugin`]: registers the `.3ds` loader and the placement systems.
 
+use bevy::mesh::mark_3d_meshes_as_changed_if_their_assets_changed;
 use bevy::prelude::*;
 
 use super::loader::{EXTENSIONS, ThreeDs, ThreeDsAutoplay, ThreeDsCamera, ThreeDsLoader};
@@ -26,6 +27,9 @@ pub struct ScenePlugin;
 /// System sets of [`ScenePlugin`].
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum SceneSystems {
+    /// Starts the keyframer animation of `.3ds` scenes that ask for it ([`Update`], before
+    /// [`RigSystems::Prepare`](crate::rig::RigSystems::Prepare): both drive players).
+    Autoplay,
     /// Applies pending placements, in [`PostUpdate`] before transform propagation.
     Place,
 }
@@ -41,16 +45,25 @@ impl Plugin for ScenePlugin {
             .register_type::<Fit>()
             .register_type::<Anchor>()
             .configure_sets(
+                Update,
+                SceneSystems::Autoplay.before(crate::rig::RigSystems::Prepare),
+            )
+            .configure_sets(
                 PostUpdate,
                 SceneSystems::Place.before(TransformSystems::Propagate),
             )
             .add_systems(
                 PostUpdate,
-                (placement::mark_changed, placement::apply_placements)
+                (
+                    placement::mark_changed,
+                    // Reads mesh handles only, as Bevy's `calculate_bounds` does.
+                    placement::apply_placements
+                        .ambiguous_with(mark_3d_meshes_as_changed_if_their_assets_changed),
+                )
                     .chain()
                     .in_set(SceneSystems::Place),
             )
-            .add_systems(Update, start_autoplay)
+            .add_systems(Update, start_autoplay.in_set(SceneSystems::Autoplay))
             .add_observer(placement::mark_ready);
     }
 

@@ -1,7 +1,8 @@
 //! The walkthrough camera (paper IV: the viewer walks through the scene or looks at it from
 //! outside): a first-person head that walks on the nav grid at eye height, and an orbit view.
 //!
-//! Each frame, in [`WalkSystems`](super::WalkSystems) after roaming moved its entities:
+//! Each frame, in [`WalkSystems::Steer`](super::WalkSystems::Steer) after roaming moved its
+//! entities:
 //! 1. [`toggle_view`]: the view key swaps first-person and orbit;
 //! 2. [`steer_first_person`]: mouse look while the look button is held, WASD walking slid
 //!    along obstacles of the nav grid ([`RoamMap`]), eye height above its ground; a roam in

@@ -22,11 +22,17 @@ pub use input::{InputOwner, keyboard_free, pointer_free};
 
 use bevy::prelude::*;
 
+use crate::rig::RigSystems;
 use crate::roam::RoamSystems;
 
-/// The walkthrough camera's systems, in `Update` after [`RoamSystems::Move`].
-#[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
-pub struct WalkSystems;
+/// System sets of [`WalkPlugin`].
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum WalkSystems {
+    /// Adopts new cameras, swaps views, walks and orbits ([`Update`], after
+    /// [`RoamSystems::Move`] moved the roaming cameras and [`RigSystems::Pointer`] read the
+    /// pointer against the camera the frame was drawn with).
+    Steer,
+}
 
 /// Steers [`WalkCamera`]s: see the module docs.
 #[derive(Debug, Default, Clone, Copy)]
@@ -37,7 +43,12 @@ impl Plugin for WalkPlugin {
         app.init_resource::<WalkSettings>()
             .register_type::<WalkCamera>()
             .register_type::<WalkSettings>()
-            .configure_sets(Update, WalkSystems.after(RoamSystems::Move))
+            .configure_sets(
+                Update,
+                WalkSystems::Steer
+                    .after(RoamSystems::Move)
+                    .after(RigSystems::Pointer),
+            )
             .add_systems(
                 Update,
                 (
@@ -47,7 +58,7 @@ impl Plugin for WalkPlugin {
                     steer_orbit,
                 )
                     .chain()
-                    .in_set(WalkSystems),
+                    .in_set(WalkSystems::Steer),
             );
     }
 }

@@ -245,3 +245,52 @@ fn the_readme_snippet_is_the_quickstart_example() {
         "README snippet and examples/quickstart.rs differ"
     );
 }
+
+#[test]
+fn the_crate_schedule_has_no_ambiguous_system_order() {
+    use bevy::ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleLabel};
+    let mut app = app_with(|app: &mut App| {
+        for &name in PLUGINS {
+            plugin(name, app);
+        }
+    });
+    // Every main schedule: two systems touching the same data, one of them the crate's, must
+    // be ordered. Bevy's own pairs are Bevy's business, and so is the order against exclusive
+    // systems of other crates (`apply_deferred`, egui's pass), which conflict on the world.
+    let schedules = [
+        First.intern(),
+        PreUpdate.intern(),
+        Update.intern(),
+        PostUpdate.intern(),
+        Last.intern(),
+    ];
+    let mut ambiguous = Vec::new();
+    for label in schedules {
+        app.world_mut()
+            .try_schedule_scope(label, |world, schedule| {
+                schedule.set_build_settings(ScheduleBuildSettings {
+                    ambiguity_detection: LogLevel::Warn,
+                    ..default()
+                });
+                schedule.initialize(world).expect("the schedule builds");
+                let names: std::collections::HashMap<_, _> = schedule
+                    .systems()
+                    .expect("initialised")
+                    .map(|(key, system)| (key, system.name().to_string()))
+                    .collect();
+                let name = |key| names.get(&key).cloned().unwrap_or_default();
+                let components = world.components();
+                for (a, b, on) in &schedule.graph().conflicting_systems().0 {
+                    let (a, b) = (name(*a), name(*b));
+                    let ours = |n: &str| n.starts_with("bevy_walkthrough::");
+                    if (ours(&a) || ours(&b)) && !on.is_empty() {
+                        let on: Vec<_> =
+                            on.iter().filter_map(|c| components.get_name(*c)).collect();
+                        ambiguous.push(format!("{label:?}: {a} / {b} on {on:?}"));
+                    }
+                }
+            })
+            .expect("the schedule exists");
+    }
+    assert!(ambiguous.is_empty(), "{}", ambiguous.join("\n"));
+}

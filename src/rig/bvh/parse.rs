@@ -579,8 +579,24 @@ mod tests {
 
     #[test]
     fn every_prefix_fails_cleanly() {
+        let full = parse(TWO_JOINTS.as_bytes()).unwrap();
+        let motion = TWO_JOINTS.find("Frame Time").unwrap();
         for cut in 0..TWO_JOINTS.len() {
-            let _ = parse(&TWO_JOINTS.as_bytes()[..cut]);
+            match parse(&TWO_JOINTS.as_bytes()[..cut]) {
+                // A cut file is an error that says where it stopped (a line, or a frame)...
+                Err(e) => {
+                    let message = e.to_string();
+                    let located = message.contains("line") || message.contains("frame");
+                    assert!(located, "cut at {cut}: {message:?}");
+                }
+                // ...or, cut inside the frames, the whole hierarchy with the frames before
+                // the cut (a short last row is dropped).
+                Ok(bvh) => {
+                    assert!(cut > motion, "cut at {cut} parsed");
+                    assert_eq!(bvh.joints, full.joints, "cut at {cut}");
+                    assert!(bvh.frame_count <= full.frame_count, "cut at {cut}");
+                }
+            }
         }
     }
 }
