@@ -11,7 +11,7 @@ use super::PanelAppExt;
 /// Registers the frame-time section and its recorder.
 pub fn add_section(app: &mut App) {
     app.init_resource::<FrameTimes>()
-        .add_systems(Last, record_frame_time)
+        .add_systems(Last, record_frame_time.in_set(super::PanelSystems::Measure))
         .add_panel_section("Frame time", 90, frame_section);
 }
 

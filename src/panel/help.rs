@@ -13,8 +13,18 @@ use crate::walk::WalkSettings;
 /// Registers the help overlay and its key.
 pub fn add_section(app: &mut App) {
     app.init_resource::<HelpSettings>()
-        .add_systems(Update, toggle_help.run_if(crate::walk::keyboard_free))
-        .add_systems(bevy_egui::EguiPrimaryContextPass, show_help);
+        .add_systems(
+            Update,
+            toggle_help
+                .run_if(crate::walk::keyboard_free)
+                .in_set(super::PanelSystems::Keys),
+        )
+        .add_systems(
+            bevy_egui::EguiPrimaryContextPass,
+            show_help
+                .in_set(super::PanelSystems::Draw)
+                .after(super::show_panel),
+        );
 }
 
 /// Whether the help is shown, and the key that toggles it.

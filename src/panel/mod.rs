@@ -143,6 +143,18 @@ impl PanelAppExt for App {
     }
 }
 
+/// System sets of [`PanelPlugin`].
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PanelSystems {
+    /// The panel's keys (help, pose shortcuts), in [`Update`] before
+    /// [`RigSystems::Prepare`](crate::rig::RigSystems::Prepare) reads the commands they send.
+    Keys,
+    /// The window, its sections and the help, in bevy_egui's [`EguiPrimaryContextPass`].
+    Draw,
+    /// Frame-time bookkeeping, in [`Last`].
+    Measure,
+}
+
 /// The panel: bevy_egui (added if missing), the window, and each concern's sections (see the
 /// module table).
 #[derive(Debug, Default, Clone, Copy)]
@@ -155,7 +167,14 @@ impl Plugin for PanelPlugin {
         }
         app.init_resource::<PanelSections>()
             .init_resource::<PanelSettings>()
-            .add_systems(EguiPrimaryContextPass, show_panel);
+            .configure_sets(
+                Update,
+                PanelSystems::Keys.before(crate::rig::RigSystems::Prepare),
+            )
+            .add_systems(
+                EguiPrimaryContextPass,
+                show_panel.in_set(PanelSystems::Draw),
+            );
         // Each concern's module registers its own sections and their state.
         scene::add_section(app);
         motion::add_section(app);

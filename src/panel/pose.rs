@@ -28,7 +28,7 @@ pub fn add_section(app: &mut App) {
                 .run_if(resource_exists::<PoseEditor>)
                 .run_if(resource_exists::<ButtonInput<KeyCode>>)
                 .run_if(crate::walk::keyboard_free)
-                .before(crate::rig::RigSystems::Prepare),
+                .in_set(super::PanelSystems::Keys),
         )
         .add_panel_section_for::<PoseEditor, _>("Pose editor", 30, pose_section);
 }
