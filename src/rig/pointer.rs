@@ -82,9 +82,21 @@ pub struct BoneRayCast<'w, 's> {
 impl BoneRayCast<'_, '_> {
     /// The bone under `location`, if the nearest thing there is a bone proxy.
     pub fn bone_at(&mut self, location: &Location) -> Option<BoneHit> {
+        let (camera, ray, layers) = self.ray_at(location)?;
+        let proxy = self.first_hit(ray, &layers)?;
+        let bone = *self.proxies.get(proxy).ok()?;
+        Some(BoneHit {
+            camera,
+            proxy,
+            bone,
+        })
+    }
+
+    /// The ray through `location` of the topmost active camera whose viewport holds it, with
+    /// the camera and its render layers.
+    fn ray_at(&self, location: &Location) -> Option<(Entity, Ray3d, RenderLayers)> {
         let window = self.primary_window.single().ok();
-        let mut cameras: Vec<_> = self
-            .cameras
+        self.cameras
             .iter()
             .filter(|(_, camera, target, ..)| {
                 camera.is_active
@@ -93,58 +105,39 @@ impl BoneRayCast<'_, '_> {
                         .logical_viewport_rect()
                         .is_some_and(|r| r.contains(location.position))
             })
-            .map(|(e, camera, _, global, layers)| {
-                (
-                    e,
-                    camera.clone(),
-                    *global,
-                    layers.cloned().unwrap_or_default(),
-                )
+            .max_by_key(|(_, camera, ..)| camera.order)
+            .and_then(|(entity, camera, _, global, layers)| {
+                let ray = camera.viewport_to_world(global, location.position).ok()?;
+                Some((entity, ray, layers.cloned().unwrap_or_default()))
             })
-            .collect();
-        cameras.sort_by_key(|(_, camera, ..)| std::cmp::Reverse(camera.order));
+    }
+
+    /// The nearest entity on `ray` that picking would hover (skipping `Pickable::IGNORE`, on
+    /// `layers`), if it blocks what is behind it.
+    fn first_hit(&mut self, ray: Ray3d, layers: &RenderLayers) -> Option<Entity> {
         let visibility = self
             .settings
             .as_ref()
             .map_or(RayCastVisibility::VisibleInView, |s| s.ray_cast_visibility);
         let require_markers = self.settings.as_ref().is_some_and(|s| s.require_markers);
-        for (camera_entity, camera, global, camera_layers) in cameras {
-            let Ok(ray) = camera.viewport_to_world(&global, location.position) else {
-                continue;
-            };
-            let pickables = &self.pickables;
-            let layers = &self.layers;
-            let filter = |e: Entity| {
-                let pickable = pickables.get(e).ok();
-                (!require_markers || pickable.is_some())
-                    && pickable.is_none_or(|p| p.is_hoverable)
-                    && camera_layers.intersects(&layers.get(e).cloned().unwrap_or_default())
-            };
-            let blocks = |e: Entity| pickables.get(e).map_or(true, |p| p.should_block_lower);
-            let settings = MeshRayCastSettings {
-                visibility,
-                filter: &filter,
-                early_exit_test: &blocks,
-            };
-            let hits = self.ray_cast.cast_ray(ray, &settings);
-            if hits.is_empty() {
-                continue;
-            }
-            for (entity, _) in hits {
-                if let Ok(bone) = self.proxies.get(*entity) {
-                    return Some(BoneHit {
-                        camera: camera_entity,
-                        proxy: *entity,
-                        bone: *bone,
-                    });
-                }
-                if blocks(*entity) {
-                    return None;
-                }
-            }
-            return None;
-        }
-        None
+        let (pickables, entity_layers) = (&self.pickables, &self.layers);
+        let filter = |e: Entity| {
+            let pickable = pickables.get(e).ok();
+            (!require_markers || pickable.is_some())
+                && pickable.is_none_or(|p| p.is_hoverable)
+                && layers.intersects(&entity_layers.get(e).cloned().unwrap_or_default())
+        };
+        let blocks = |e: Entity| pickables.get(e).map_or(true, |p| p.should_block_lower);
+        let settings = MeshRayCastSettings {
+            visibility,
+            filter: &filter,
+            early_exit_test: &blocks,
+        };
+        let hits = self.ray_cast.cast_ray(ray, &settings);
+        // Nearest first: the first proxy, unless something that blocks lies in front of it.
+        hits.iter()
+            .map(|(e, _)| *e)
+            .find(|&e| self.proxies.contains(e) || blocks(e))
     }
 }
 

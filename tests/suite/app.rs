@@ -4,19 +4,25 @@ use std::path::Path;
 use std::time::Duration;
 
 use bevy::animation::AnimationPlugin;
+use bevy::app::Plugins;
 use bevy::asset::AssetPlugin;
+use bevy::gltf::GltfPlugin;
 use bevy::image::ImagePlugin;
+use bevy::input::InputPlugin;
 use bevy::mesh::MeshPlugin;
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use bevy::world_serialization::WorldSerializationPlugin;
 
-/// An app with assets read from `dir`, the scene machinery and `ScenePlugin`, but no renderer.
-pub fn headless(dir: &Path) -> App {
+/// A headless app with what `DefaultPlugins` gives a game less the window and the renderer
+/// (time, transforms, input, assets read from `dir`, images, meshes, animation, scenes,
+/// glTF, `StandardMaterial` assets), 60 fps of manual time, and `plugins`; finished.
+pub fn headless_with<M>(dir: &Path, plugins: impl Plugins<M>) -> App {
     let mut app = App::new();
     app.add_plugins((
         MinimalPlugins,
         TransformPlugin,
+        InputPlugin,
         AssetPlugin {
             file_path: dir.to_string_lossy().into_owned(),
             ..default()
@@ -25,16 +31,24 @@ pub fn headless(dir: &Path) -> App {
         MeshPlugin,
         AnimationPlugin,
         WorldSerializationPlugin,
-        bevy_walkthrough::scene::ScenePlugin,
+        GltfPlugin::default(),
     ))
     .init_asset::<StandardMaterial>()
+    // bevy_egui's plugin registers its shaders even where nothing renders.
+    .init_asset::<bevy::shader::Shader>()
     .register_type::<MeshMaterial3d<StandardMaterial>>()
     .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
         1.0 / 60.0,
-    )));
+    )))
+    .add_plugins(plugins);
     app.finish();
     app.cleanup();
     app
+}
+
+/// [`headless_with`] the crate's `ScenePlugin`.
+pub fn headless(dir: &Path) -> App {
+    headless_with(dir, bevy_walkthrough::scene::ScenePlugin)
 }
 
 /// Updates until `done` holds, panicking after `max` frames.

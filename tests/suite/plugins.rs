@@ -6,61 +6,35 @@
 use std::path::Path;
 use std::time::Duration;
 
-use bevy::animation::AnimationPlugin;
 use bevy::app::Plugins;
-use bevy::asset::AssetPlugin;
-use bevy::gltf::GltfPlugin;
-use bevy::image::ImagePlugin;
-use bevy::input::InputPlugin;
-use bevy::mesh::MeshPlugin;
 use bevy::picking::DefaultPickingPlugins;
 use bevy::prelude::*;
-use bevy::time::TimeUpdateStrategy;
-use bevy::world_serialization::WorldSerializationPlugin;
 use bevy_walkthrough::prelude::*;
 use bevy_walkthrough::texturing::TexturingSettings;
+
+use crate::app::headless_with;
 
 /// A headless app with Bevy's non-window plugins, `plugins`, and one thing of every concern:
 /// a `.3ds` scene with `AutoLod` on the ground, a prototype character, a roaming agent, a
 /// walking camera and a small landscape.
 fn app_with<M>(plugins: impl Plugins<M>) -> App {
     let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets");
-    let mut app = App::new();
-    app.add_plugins((
-        MinimalPlugins,
-        TransformPlugin,
-        InputPlugin,
-        AssetPlugin {
-            file_path: assets.to_string_lossy().into_owned(),
+    let small_textures = |app: &mut App| {
+        app.insert_resource(TexturingSettings {
+            texture_size: 16,
+            sky_size: 8,
             ..default()
-        },
-        ImagePlugin::default(),
-        MeshPlugin,
-        AnimationPlugin,
-        WorldSerializationPlugin,
-        GltfPlugin::default(),
-        WindowPlugin {
-            primary_window: None,
-            exit_condition: bevy::window::ExitCondition::DontExit,
-            ..default()
-        },
-        DefaultPickingPlugins,
-    ))
-    .init_asset::<StandardMaterial>()
-    // bevy_egui's plugin registers its shaders even where nothing renders.
-    .init_asset::<bevy::shader::Shader>()
-    .register_type::<MeshMaterial3d<StandardMaterial>>()
-    .insert_resource(TexturingSettings {
-        texture_size: 16,
-        sky_size: 8,
+        });
+    };
+    let window_less = WindowPlugin {
+        primary_window: None,
+        exit_condition: bevy::window::ExitCondition::DontExit,
         ..default()
-    })
-    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
-        1.0 / 60.0,
-    )))
-    .add_plugins(plugins);
-    app.finish();
-    app.cleanup();
+    };
+    let mut app = headless_with(
+        &assets,
+        (small_textures, window_less, DefaultPickingPlugins, plugins),
+    );
     let world = app.world_mut();
     let server = world.resource::<AssetServer>().clone();
     world.spawn((

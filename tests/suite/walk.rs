@@ -4,53 +4,27 @@
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use bevy::animation::AnimationPlugin;
 use bevy::app::Plugins;
-use bevy::asset::AssetPlugin;
 use bevy::camera::NormalizedRenderTarget;
-use bevy::gltf::GltfPlugin;
-use bevy::image::ImagePlugin;
 use bevy::input::ButtonState;
-use bevy::input::InputPlugin;
 use bevy::input::keyboard::{Key, KeyboardInput, NativeKey};
-use bevy::mesh::MeshPlugin;
 use bevy::picking::backend::HitData;
 use bevy::picking::events::{Click, Pointer};
 use bevy::picking::pointer::{Location, PointerButton, PointerId};
 use bevy::prelude::*;
-use bevy::time::TimeUpdateStrategy;
-use bevy::world_serialization::WorldSerializationPlugin;
 use bevy_walkthrough::prelude::*;
 use bevy_walkthrough::rig::RigPlugin;
 use bevy_walkthrough::texturing::TexturingSettings;
 use bevy_walkthrough::walk::steer::Look;
 
-use crate::app::{drag_at, headless_camera, on_screen, ray_casts_ignore_visibility};
+use crate::app::{drag_at, headless_camera, headless_with, on_screen, ray_casts_ignore_visibility};
 
-/// A window-less app with input, meshes, 60 fps of manual time and `plugins`.
+/// A headless app with `plugins` and the click messages Bevy's picking would send.
 fn app_with<M>(assets: &Path, plugins: impl Plugins<M>) -> App {
-    let mut app = App::new();
-    app.add_plugins((
-        MinimalPlugins,
-        TransformPlugin,
-        InputPlugin,
-        AssetPlugin {
-            file_path: assets.to_string_lossy().into_owned(),
-            ..default()
-        },
-        ImagePlugin::default(),
-        MeshPlugin,
-    ))
-    .add_message::<Pointer<Click>>()
-    .init_asset::<StandardMaterial>()
-    .register_type::<MeshMaterial3d<StandardMaterial>>()
-    .add_plugins(plugins)
-    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
-        1.0 / 60.0,
-    )));
-    app.finish();
-    app.cleanup();
-    app
+    let clicks = |app: &mut App| {
+        app.add_message::<Pointer<Click>>();
+    };
+    headless_with(assets, (clicks, plugins))
 }
 
 /// The roam and walk plugins only, on a 20 × 20 floor with a wall along z at x = 0.
@@ -231,15 +205,7 @@ fn every_plugin_runs_the_walkthrough_scene_for_300_frames_and_a_drag_reposes_a_b
     let plugins = WalkthroughPlugins.set(RigPlugin {
         mesh_picking: false,
     });
-    let mut app = app_with(
-        &assets,
-        (
-            AnimationPlugin,
-            WorldSerializationPlugin,
-            GltfPlugin::default(),
-            plugins,
-        ),
-    );
+    let mut app = app_with(&assets, plugins);
     app.insert_resource(TexturingSettings {
         texture_size: 32,
         sky_size: 16,

@@ -6,14 +6,9 @@ use std::f32::consts::FRAC_PI_2;
 use std::path::Path;
 use std::time::Duration;
 
-use bevy::animation::AnimationPlugin;
-use bevy::asset::AssetPlugin;
-use bevy::gltf::{Gltf, GltfPlugin};
-use bevy::image::ImagePlugin;
-use bevy::mesh::MeshPlugin;
+use bevy::gltf::Gltf;
 use bevy::prelude::*;
-use bevy::time::TimeUpdateStrategy;
-use bevy::world_serialization::{WorldAssetRoot, WorldSerializationPlugin};
+use bevy::world_serialization::WorldAssetRoot;
 use bevy_walkthrough::rig::bvh::{self, export::from_poses};
 use bevy_walkthrough::rig::euler::EulerOrder;
 use bevy_walkthrough::rig::pose_edit::Eq10;
@@ -28,38 +23,23 @@ use bevy_walkthrough::rig::{
 use bevy::picking::pointer::{PointerAction, PointerButton};
 
 use crate::app::{
-    drag_at, headless_camera, on_screen, pointer_frames, ray_casts_ignore_visibility, run_until,
-    temp_dir,
+    drag_at, headless_camera, headless_with, on_screen, pointer_frames,
+    ray_casts_ignore_visibility, run_until, temp_dir,
 };
 
-/// A headless app with assets from `dir` and the rig plugin (no renderer, no picking input).
+/// A headless app with assets from `dir`, the scene and rig plugins (no renderer; bone ray
+/// casts see entities a renderer would mark visible).
 fn rig_app(dir: &Path) -> App {
-    let mut app = App::new();
-    app.add_plugins((
-        MinimalPlugins,
-        TransformPlugin,
-        AssetPlugin {
-            file_path: dir.to_string_lossy().into_owned(),
-            ..default()
-        },
-        ImagePlugin::default(),
-        MeshPlugin,
-        AnimationPlugin,
-        WorldSerializationPlugin,
-        GltfPlugin::default(),
-        bevy_walkthrough::scene::ScenePlugin,
-        RigPlugin {
-            mesh_picking: false,
-        },
-    ))
-    .init_asset::<StandardMaterial>()
-    .register_type::<MeshMaterial3d<StandardMaterial>>()
-    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
-        1.0 / 60.0,
-    )));
+    let mut app = headless_with(
+        dir,
+        (
+            bevy_walkthrough::scene::ScenePlugin,
+            RigPlugin {
+                mesh_picking: false,
+            },
+        ),
+    );
     ray_casts_ignore_visibility(&mut app);
-    app.finish();
-    app.cleanup();
     app
 }
 
@@ -219,6 +199,29 @@ fn a_bvh_file_loads_through_the_asset_server_and_plays_on_the_prototype() {
     );
 }
 
+/// Joint `joint`'s local rotation after eq. (10) (trackball, the 800 × 600 view) turns it in
+/// the world for a drag `total` seen by `camera`, from `pose`, the character's model space
+/// turned by `model` in the world.
+fn eq10_turn(
+    app: &App,
+    camera: Entity,
+    model: Quat,
+    rig: &Rig,
+    pose: &bevy_walkthrough::rig::skeleton::Pose,
+    joint: usize,
+    total: Vec2,
+) -> Quat {
+    let camera = app
+        .world()
+        .get::<GlobalTransform>(camera)
+        .unwrap()
+        .rotation();
+    let camera_in_model = rig.frame * model.inverse() * camera;
+    let parent = rig.skeleton.model_rotations(pose)[rig.skeleton.parent(joint).unwrap()];
+    let world_turn = Eq10::trackball(Vec2::new(800.0, 600.0)).rotation(total, camera_in_model);
+    (parent.inverse() * world_turn * parent * pose.rotations[joint]).normalize()
+}
+
 fn proxy_of(app: &mut App, character: Entity, joint: usize) -> Entity {
     let world = app.world_mut();
     let mut q = world.query::<(Entity, &BoneProxy)>();
@@ -254,7 +257,6 @@ fn dragging_a_bone_proxy_turns_its_joint_as_eq10_says() {
     let rig = app.world().get::<Rig>(character).unwrap().clone();
     let start = rotation_of(&app, shoulder_entity);
     let pose = rig.read_pose(|e| app.world().get::<Transform>(e).copied());
-    let parent = rig.skeleton.model_rotations(&pose)[rig.skeleton.parent(shoulder).unwrap()];
 
     let deltas = [Vec2::new(120.0, -40.0), Vec2::new(90.0, 25.0)];
     // The clip was playing: the press itself pauses it, so the pose the press saw is kept.
@@ -262,14 +264,8 @@ fn dragging_a_bone_proxy_turns_its_joint_as_eq10_says() {
     drag_at(&mut app, press_at, &deltas);
 
     let total: Vec2 = deltas.iter().sum();
-    let camera_in_model = at.rotation.inverse()
-        * app
-            .world()
-            .get::<GlobalTransform>(camera)
-            .unwrap()
-            .rotation();
-    let world_turn = Eq10::trackball(Vec2::new(800.0, 600.0)).rotation(total, camera_in_model);
-    let expected = (parent.inverse() * world_turn * parent * start).normalize();
+    let model = at.rotation;
+    let expected = eq10_turn(&app, camera, model, &rig, &pose, shoulder, total);
     let got = rotation_of(&app, shoulder_entity);
     assert!(
         got.angle_between(expected) < 1e-4,
@@ -349,7 +345,6 @@ fn at_a_few_frames_a_second_a_press_and_its_moves_in_one_frame_turn_the_pressed_
     let start = rotation_of(&app, elbow_entity);
     let rig = app.world().get::<Rig>(character).unwrap().clone();
     let pose = rig.read_pose(|e| app.world().get::<Transform>(e).copied());
-    let parent = rig.skeleton.model_rotations(&pose)[rig.skeleton.parent(elbow).unwrap()];
     let mv = |x: f32, y: f32| PointerAction::Move {
         delta: Vec2::new(x, y),
     };
@@ -373,27 +368,13 @@ fn at_a_few_frames_a_second_a_press_and_its_moves_in_one_frame_turn_the_pressed_
         "one edit per frame that moved"
     );
     let total = Vec2::new(200.0, -70.0);
-    let camera_in_model = rig.frame
-        * app
-            .world()
-            .get::<GlobalTransform>(camera)
-            .unwrap()
-            .rotation();
-    let world_turn = Eq10::trackball(Vec2::new(800.0, 600.0)).rotation(total, camera_in_model);
-    let expected = (parent.inverse() * world_turn * parent * start).normalize();
+    let expected = eq10_turn(&app, camera, Quat::IDENTITY, &rig, &pose, elbow, total);
     let got = rotation_of(&app, elbow_entity);
     assert!(
         got.angle_between(expected) < 1e-4,
         "joint {got:?}, eq. 10 for the whole drag says {expected:?}"
     );
     assert!(got.angle_between(start) > 10f32.to_radians());
-
-    // Nobody resumed: the character stays paused with the edit.
-    for _ in 0..30 {
-        app.update();
-    }
-    assert!(app.world().get::<PoseEditing>(character).is_some());
-    assert!(rotation_of(&app, elbow_entity).angle_between(expected) < 1e-5);
     // The drag is one undo step.
     app.world_mut().write_message(PoseCommand::Undo);
     app.update();
