@@ -9,7 +9,7 @@
 //!    the forearm (left or right, whichever is longer on screen) shows (a point the ray cast
 //!    finds it at) and a point to drag it to (300 px across the bone, upwards);
 //!    When neither forearm shows (the upper arm or the hand hides it), `{"event": "retry"}`
-//!    asks for a resume and a new pause instead;
+//!    asks for a resume (`{"event": "resumed"}` once seen) and a new pause instead;
 //! 3. a few frames after a bone drag ends, `DIR/after.png` is saved and
 //!    `{"event": "dragged", "selected", "euler_before", "euler_after", "turned_degrees",
 //!    "drag_px", "eq10_degrees", "eq10_axis_agreement" (cosine between the joint's turn in
@@ -190,13 +190,13 @@ fn report(
                         .bone_at(&location)
                         .is_some_and(|hit| hit.bone.joint == e)
                 };
-                // A point where the forearm is hit 2 px round it too, else anywhere it is.
+                // A point where the forearm is hit 2 px round it too (a press a pixel off
+                // still lands on it).
                 let along = [0.7, 0.8, 0.6, 0.9, 0.5, 0.4, 0.95, 0.3].map(|t| a.lerp(b, t));
                 let round = [Vec2::ZERO, Vec2::X, -Vec2::X, Vec2::Y, -Vec2::Y].map(|d| d * 2.0);
                 let press = along
                     .into_iter()
-                    .find(|&p| round.iter().all(|&d| hits(p + d)))
-                    .or_else(|| along.into_iter().find(|&p| hits(p)));
+                    .find(|&p| round.iter().all(|&d| hits(p + d)));
                 if let Some(press) = press
                     && best.is_none_or(|(length, ..)| a.distance(b) > length)
                 {
@@ -216,7 +216,10 @@ fn report(
                 }
             }
         }
-        Stage::Retry if !editing => Stage::Ready,
+        Stage::Retry if !editing => {
+            println!("{{\"event\": \"resumed\"}}");
+            Stage::Ready
+        }
         Stage::Settling(_) => {
             let Some(limb) = limb() else {
                 return;
