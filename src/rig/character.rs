@@ -159,7 +159,7 @@ impl Rig {
     /// Whatever stands between the rig entity and the skeleton (a `Placement` fitting a glTF
     /// scene, an armature node scaling centimetres to metres) is included.
     pub fn model_to_world(&self, pose: &Pose, root_global: &GlobalTransform) -> Mat4 {
-        let root = self.skeleton.roots().first().copied().unwrap_or(0);
+        let root = self.first_root();
         let model = Mat4::from_rotation_translation(
             pose.rotations.get(root).copied().unwrap_or(Quat::IDENTITY),
             pose.translations.get(root).copied().unwrap_or(Vec3::ZERO),
@@ -169,8 +169,15 @@ impl Rig {
 
     /// The global transform of the first root joint.
     pub fn root_global(&self, globals: &Query<&GlobalTransform>) -> Option<GlobalTransform> {
-        let root = self.skeleton.roots().first().copied().unwrap_or(0);
-        globals.get(*self.joints.get(root)?).ok().copied()
+        globals
+            .get(*self.joints.get(self.first_root())?)
+            .ok()
+            .copied()
+    }
+
+    /// The skeleton's first root joint (model space is read off it).
+    fn first_root(&self) -> usize {
+        self.skeleton.roots().first().copied().unwrap_or(0)
     }
 
     /// The size of the rest skeleton: the diagonal of its joints' bounding box (model units).

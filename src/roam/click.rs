@@ -62,17 +62,23 @@ pub fn roam_to_clicks(
             pressed_at.insert(press.pointer_id, press.pointer_location.position);
         }
     }
-    let still = |c: &Pointer<Click>| {
-        pressed_at
-            .get(&c.pointer_id)
-            .is_none_or(|p| p.distance(c.pointer_location.position) <= CLICK_SLOP)
-    };
-    let Some(point) = clicks
-        .read()
-        .filter(|c| still(c))
-        .filter_map(|c| ground_click(c, &grounds, &parents))
-        .last()
-    else {
+    let (mut target, mut released) = (None, Vec::new());
+    for click in clicks.read() {
+        let still = pressed_at
+            .get(&click.pointer_id)
+            .is_none_or(|p| p.distance(click.pointer_location.position) <= CLICK_SLOP);
+        if let Some(point) = ground_click(click, &grounds, &parents) {
+            released.push(click.pointer_id);
+            if still {
+                target = Some(point);
+            }
+        }
+    }
+    // A press serves the clicks of its release (touch pointers come and go).
+    for pointer in released {
+        pressed_at.remove(&pointer);
+    }
+    let Some(point) = target else {
         return;
     };
     for mut roam in &mut agents {

@@ -9,7 +9,7 @@ use bevy::camera::NormalizedRenderTarget;
 use bevy::input::ButtonState;
 use bevy::input::keyboard::{Key, KeyboardInput, NativeKey};
 use bevy::picking::backend::HitData;
-use bevy::picking::events::{Click, Pointer};
+use bevy::picking::events::{Click, Pointer, Press};
 use bevy::picking::pointer::{Location, PointerButton, PointerId};
 use bevy::prelude::*;
 use bevy_walkthrough::prelude::*;
@@ -91,12 +91,39 @@ fn a_click_on_the_ground_sends_the_walk_camera_there_and_it_looks_where_it_walks
     };
     let click = Click {
         button: PointerButton::Primary,
-        hit,
+        hit: hit.clone(),
         duration: Duration::from_millis(80),
         count: 1,
     };
-    app.world_mut()
-        .write_message(Pointer::new(PointerId::Mouse, location, click, ground));
+    // A press here and a release 40 px away is a drag, not a click: nobody roams.
+    let press = Press {
+        button: PointerButton::Primary,
+        hit,
+        count: 1,
+    };
+    let moved = Location {
+        position: location.position + Vec2::new(40.0, 0.0),
+        ..location.clone()
+    };
+    let world = app.world_mut();
+    world.write_message(Pointer::new(
+        PointerId::Mouse,
+        location.clone(),
+        press.clone(),
+        ground,
+    ));
+    world.write_message(Pointer::new(PointerId::Mouse, moved, click.clone(), ground));
+    app.update();
+    assert_eq!(app.world().get::<Roam>(camera).unwrap().target, None);
+    // Pressed and released in place: a click.
+    let world = app.world_mut();
+    world.write_message(Pointer::new(
+        PointerId::Mouse,
+        location.clone(),
+        press,
+        ground,
+    ));
+    world.write_message(Pointer::new(PointerId::Mouse, location, click, ground));
     app.update();
     assert_eq!(
         app.world().get::<Roam>(camera).unwrap().target,
