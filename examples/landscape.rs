@@ -50,7 +50,7 @@ fn main() {
 fn setup(mut commands: Commands, options: Res<ShotOptions>) {
     commands.spawn(Landscape {
         seed: options.seed,
-        sun: true,
+        ..default()
     });
     commands.spawn((
         Camera3d::default(),

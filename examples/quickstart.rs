@@ -1,4 +1,4 @@
-// examples/quickstart.rs: the README's "add to your game" (kept identical by a test).
+//! examples/quickstart.rs: the README's "add to your game" (kept identical by a test).
 use bevy::prelude::*;
 use bevy_walkthrough::prelude::*;
 

@@ -20,11 +20,9 @@
 
 use std::f32::consts::PI;
 
-use bevy::mesh::skinning::SkinnedMesh;
 use bevy::prelude::*;
-use bevy_walkthrough::lod::LodMember;
 use bevy_walkthrough::prelude::*;
-use bevy_walkthrough::rig::{BoneProxy, CharacterMotions};
+use bevy_walkthrough::rig::AutoplayMotion;
 
 #[path = "support/input_report.rs"]
 mod input_report;
@@ -67,7 +65,7 @@ fn main() {
         ..default()
     })
     .add_systems(Startup, (setup, load_motions))
-    .add_systems(Update, (lod_for_characters, play_motions))
+    .add_systems(Update, sample_fox_walk)
     .add_observer(furnish_landscape)
     .add_observer(fox_walks_on);
     if shooting {
@@ -84,16 +82,13 @@ fn main() {
 #[derive(Component)]
 struct Fox;
 
-/// The prototype character.
-#[derive(Component)]
-struct Performer;
-
 fn setup(mut commands: Commands, options: Res<ShotOptions>) {
     commands.spawn((
         Name::new("Meadow"),
+        // Marks the terrain as ground and trunks, stones and water as obstacles.
         Landscape {
             seed: options.seed,
-            sun: true,
+            ..default()
         },
         AutoLod::default(),
     ));
@@ -109,29 +104,15 @@ fn setup(mut commands: Commands, options: Res<ShotOptions>) {
     ));
 }
 
-/// Once the meadow stands: marks what is ground and what blocks, and places the rock, the
-/// fox and the prototype on the ground.
+/// Once the meadow stands: places the rock, the fox and the prototype on the ground.
 fn furnish_landscape(
     spawned: On<LandscapeSpawned>,
     mut commands: Commands,
     assets: Res<AssetServer>,
     grounds: Query<&LandscapeGround>,
-    parts: Query<(Entity, &LandscapePart)>,
-    children: Query<&Children>,
     mut editor: ResMut<PoseEditor>,
 ) {
     let meadow = spawned.entity;
-    for child in children.iter_descendants(meadow) {
-        match parts.get(child).map(|(_, p)| *p) {
-            Ok(LandscapePart::Terrain) => {
-                commands.entity(child).insert(RoamGround);
-            }
-            Ok(LandscapePart::Trunk | LandscapePart::Stone | LandscapePart::Water) => {
-                commands.entity(child).insert(RoamObstacle);
-            }
-            _ => {}
-        }
-    }
     let Ok(ground) = grounds.get(meadow) else {
         return;
     };
@@ -163,15 +144,19 @@ fn furnish_landscape(
                 ..default()
             },
             Placement::new(Fit::Height(0.75)).rotated(Quat::from_rotation_y(PI)),
+            AutoplayMotion::looped("fox walk"),
+            // Skinned bodies get LODs too (skinning is kept); bone proxies opt out.
+            AutoLod::default(),
         ));
     // The panel and its keys edit the prototype (not the fox) until a bone is picked.
     editor.focus = Some(
         commands
             .spawn((
                 Name::new("Prototype"),
-                Performer,
                 Reported,
                 PrototypeCharacter::default(),
+                AutoplayMotion::looped("jumps"),
+                AutoLod::default(),
                 Transform::from_translation(on_ground(0.0, 11.0))
                     .looking_at(on_ground(-3.0, 15.0), Vec3::Y),
             ))
@@ -197,78 +182,24 @@ fn load_motions(assets: Res<AssetServer>, mut library: ResMut<MotionLibrary>) {
     library.load("jumps", assets.load(MOCAP));
 }
 
-/// Skinned bodies without LODs yet (not bone proxies, not generated levels).
-type BareBody = (
-    With<SkinnedMesh>,
-    Without<AutoLod>,
-    Without<LodMember>,
-    Without<BoneProxy>,
-);
-
-/// Skinned bodies get LODs too (skinning is kept); bone proxies do not.
-fn lod_for_characters(mut commands: Commands, bodies: Query<Entity, BareBody>) {
-    for body in &bodies {
-        commands.entity(body).insert(AutoLod::default());
-    }
-}
-
-/// Starts the prototype's mocap and the fox's own walk (sampled into the library) once each
-/// character has its clip.
-#[allow(clippy::too_many_arguments)]
-fn play_motions(
-    performers: Query<(Entity, &Rig), With<Performer>>,
-    foxes: Query<&Children, With<Fox>>,
-    rigs: Query<&Rig>,
-    motions: Query<&CharacterMotions>,
+/// Samples the fox's own glTF "Walk" animation into the library once its rig exists (the
+/// fox's `AutoplayMotion` starts it when it is ready).
+fn sample_fox_walk(
+    rigs: Query<&Rig, With<GltfRig>>,
     gltfs: Res<Assets<Gltf>>,
     clips: Res<Assets<AnimationClip>>,
     assets: Res<AssetServer>,
     mut library: ResMut<MotionLibrary>,
-    mut play: MessageWriter<PlayMotion>,
-    mut started: Local<Vec<Entity>>,
 ) {
-    let fox_gltf: Handle<Gltf> = assets.load(FOX);
-    for children in &foxes {
-        let Some((fox, rig)) = children
-            .iter()
-            .find_map(|c| rigs.get(c).ok().map(|r| (c, r)))
-        else {
-            continue;
-        };
-        if library.get("fox walk").is_none() {
-            let walk = gltfs
-                .get(&fox_gltf)
-                .and_then(|g| g.named_animations.get("Walk"))
-                .and_then(|h| clips.get(h));
-            if let Some(walk) = walk {
-                library.insert_sampled("fox walk", rig, walk, 30.0);
-            }
-        }
-        start_clip(fox, rig, "fox walk", &motions, &mut play, &mut started);
-    }
-    for (performer, rig) in &performers {
-        start_clip(performer, rig, "jumps", &motions, &mut play, &mut started);
-    }
-}
-
-/// Plays `clip` on `character` in a loop, once, as soon as the character has it.
-fn start_clip(
-    character: Entity,
-    rig: &Rig,
-    clip: &str,
-    motions: &Query<&CharacterMotions>,
-    play: &mut MessageWriter<PlayMotion>,
-    started: &mut Vec<Entity>,
-) {
-    let ready = motions.get(rig.player).is_ok_and(|m| m.get(clip).is_some());
-    if ready && !started.contains(&character) {
-        play.write(PlayMotion {
-            character,
-            clip: clip.into(),
-            transition: default(),
-            repeat: true,
-        });
-        started.push(character);
+    let (Some(rig), None) = (rigs.iter().next(), library.get("fox walk")) else {
+        return;
+    };
+    let walk = gltfs
+        .get(&assets.load::<Gltf>(FOX))
+        .and_then(|g| g.named_animations.get("Walk"))
+        .and_then(|h| clips.get(h));
+    if let Some(walk) = walk {
+        library.insert_sampled("fox walk", rig, walk, 30.0);
     }
 }
 

@@ -27,6 +27,7 @@
 //! testable on its own) and a thin Bevy adapter.
 
 pub mod lod;
+pub mod mesh;
 #[cfg(feature = "panel")]
 pub mod panel;
 pub mod rig;

@@ -13,7 +13,7 @@
 use std::io::Cursor;
 use std::path::Path;
 
-use bevy_walkthrough::lod::qem::{MeshData, QemError};
+use bevy_walkthrough::lod::qem::{MeshData, MeshError};
 use glam::{Vec2, Vec3};
 
 /// Why a mesh file could not be read.
@@ -44,7 +44,7 @@ pub enum MeshIoError {
     Empty,
     /// The mesh read is inconsistent (e.g. an index past the vertices).
     #[error("invalid mesh: {0}")]
-    Invalid(#[from] QemError),
+    Invalid(#[from] MeshError),
 }
 
 /// Reads an .obj, .ply or .off file (positions, and UV0/normals where the format has them).
@@ -115,7 +115,7 @@ pub fn read_obj(path: &Path) -> Result<MeshData, MeshIoError> {
                 .map(|p| Vec3::new(p[0], p[1], p[2])),
         );
         if with_uv {
-            out.uv0.extend(
+            out.uvs.extend(
                 m.mesh
                     .texcoords
                     .chunks_exact(2)
@@ -132,7 +132,7 @@ pub fn read_obj(path: &Path) -> Result<MeshData, MeshIoError> {
         }
         for &i in &m.mesh.indices {
             if i as usize >= count {
-                return Err(MeshIoError::Invalid(QemError::IndexOutOfRange {
+                return Err(MeshIoError::Invalid(MeshError::IndexOutOfRange {
                     at: out.indices.len(),
                     index: i,
                     vertices: count,

@@ -9,7 +9,8 @@
 //!   accumulated (and optionally measured) error and switch distances.
 //! * [`metrics`]: pure symmetric Hausdorff, mean and RMS surface distance by area-weighted
 //!   sampling with a fixed seed, plus boundary Hausdorff.
-//! * [`convert`]: Bevy [`Mesh`](bevy::mesh::Mesh) ⇄ [`qem::MeshData`].
+//! * [`convert`]: morph targets carried onto generated levels (meshes go through
+//!   [`crate::mesh`]).
 //! * [`LodPlugin`]: put [`AutoLod`] on a mesh entity (or a scene root) and its chain is built
 //!   on the async compute pool and spawned as children switched by `VisibilityRange`.
 //!
@@ -25,13 +26,14 @@
 //! assert_eq!(simplify(&mesh, &SimplifyOptions::to_triangles(2)).unwrap().triangles, 4);
 //! ```
 
-pub mod chain;
+pub(crate) mod core;
+
+pub use self::core::{chain, metrics, qem};
+
 pub mod convert;
-pub mod metrics;
 mod plugin;
-pub mod qem;
 
 pub use plugin::{
     AutoLod, LodFailed, LodGroup, LodMember, LodPlugin, LodStats, LodSystems, LodTask, LodView,
-    visibility_ranges,
+    NoAutoLod, visibility_ranges,
 };

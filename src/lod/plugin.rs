@@ -19,8 +19,6 @@
 //! levels of a morphing mesh take on its [`MeshMorphWeights`], so that they sway, blink or
 //! talk with it.
 
-use std::ops::Range;
-
 use bevy::app::AnimationSystems;
 use bevy::camera::visibility::VisibilityRange;
 use bevy::light::{NotShadowCaster, NotShadowReceiver};
@@ -30,10 +28,15 @@ use bevy::picking::Pickable;
 use bevy::prelude::*;
 use bevy::tasks::{AsyncComputeTaskPool, Task, futures::check_ready};
 
-use super::chain::{ChainOptions, LodChain, build_chain};
-use super::convert::{bevy_mesh, carry_morph_targets, mesh_data};
+use super::chain::{ChainOptions, LodChain, build_chain, fade_bands};
+use super::convert::carry_morph_targets;
 use super::metrics::SampleOptions;
-use super::qem::MeshData;
+use crate::mesh::{MeshData, bevy_mesh, mesh_data};
+
+// The kernel's chain settings, reflected as an opaque value (core/ stays free of Bevy).
+bevy::reflect::impl_reflect_opaque!(
+    (in bevy_walkthrough::lod::chain) crate::lod::chain::ChainOptions(Debug, Clone, PartialEq, Default)
+);
 
 /// Generates LODs for this mesh entity, or for every mesh below this scene root.
 ///
@@ -45,7 +48,8 @@ use super::qem::MeshData;
 ///     commands.spawn((WorldAssetRoot(assets.load("models/jeep.3ds#Scene0")), AutoLod::default()));
 /// }
 /// ```
-#[derive(Component, Debug, Clone, PartialEq)]
+#[derive(Component, Debug, Clone, PartialEq, Reflect)]
+#[reflect(Component, Default, Debug, Clone, PartialEq)]
 pub struct AutoLod {
     /// A level shows only while its measured error covers at most this many pixels.
     pub pixel_error: f32,
@@ -73,7 +77,8 @@ impl Default for AutoLod {
 }
 
 /// The view the switch distances are computed for.
-#[derive(Resource, Debug, Clone, Copy, PartialEq)]
+#[derive(Resource, Debug, Clone, Copy, PartialEq, Reflect)]
+#[reflect(Resource, Default, Debug, Clone, PartialEq)]
 pub struct LodView {
     /// Vertical field of view in radians (Bevy's default perspective camera: π/4).
     pub fov_y: f32,
@@ -91,7 +96,8 @@ impl Default for LodView {
 }
 
 /// Progress of LOD generation and the triangles drawn, updated every frame.
-#[derive(Resource, Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Resource, Debug, Clone, Copy, PartialEq, Eq, Default, Reflect)]
+#[reflect(Resource, Default, Debug, Clone, PartialEq)]
 pub struct LodStats {
     /// Chains being built.
     pub pending: usize,
@@ -106,7 +112,8 @@ pub struct LodStats {
 }
 
 /// The LOD levels of an entity with [`AutoLod`] (level 0 is the entity itself).
-#[derive(Component, Debug, Clone, PartialEq)]
+#[derive(Component, Debug, Clone, PartialEq, Reflect)]
+#[reflect(Component, Debug, Clone, PartialEq)]
 pub struct LodGroup {
     /// The entity of each level, finest first.
     pub levels: Vec<Entity>,
@@ -117,17 +124,20 @@ pub struct LodGroup {
 }
 
 /// A generated level: a child of the entity carrying the [`LodGroup`].
-#[derive(Component, Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Component, Debug, Clone, Copy, PartialEq, Eq, Reflect)]
+#[reflect(Component, Debug, Clone, PartialEq)]
 pub struct LodMember {
     /// Index in the chain (1 and up).
     pub level: usize,
 }
 
 /// Why LODs could not be generated for this entity.
-#[derive(Component, Debug, Clone, PartialEq, Eq)]
+#[derive(Component, Debug, Clone, PartialEq, Eq, Reflect)]
+#[reflect(Component, Debug, Clone, PartialEq)]
 pub struct LodFailed(pub String);
 
-/// The chain being built for this entity.
+/// The chain being built for this entity. Not reflected: it holds the running async task
+/// (runtime state, not reflectable).
 #[derive(Component)]
 pub struct LodTask(Task<Result<LodChain, String>>);
 
@@ -161,7 +171,14 @@ pub struct LodPlugin;
 impl Plugin for LodPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<LodView>()
+            .register_type::<NoAutoLod>()
             .init_resource::<LodStats>()
+            .register_type::<AutoLod>()
+            .register_type::<LodView>()
+            .register_type::<LodStats>()
+            .register_type::<LodGroup>()
+            .register_type::<LodMember>()
+            .register_type::<LodFailed>()
             .configure_sets(
                 Update,
                 LodSystems::Generate.after(crate::texturing::TexturingSystems::Animate),
@@ -185,6 +202,12 @@ impl Plugin for LodPlugin {
     }
 }
 
+/// Keeps an [`AutoLod`] on an ancestor from reaching this mesh (helper meshes such as the
+/// rig's bone proxies carry it). An `AutoLod` put on the mesh itself still applies.
+#[derive(Component, Debug, Default, Clone, Copy, PartialEq, Eq, Reflect)]
+#[reflect(Component, Default, Debug, Clone, PartialEq)]
+pub struct NoAutoLod;
+
 /// Copies [`AutoLod`] from mesh-less roots to their mesh descendants.
 fn propagate(
     mut commands: Commands,
@@ -201,8 +224,13 @@ fn propagate(
     }
 }
 
-/// Mesh entities that neither carry [`AutoLod`] nor are generated levels.
-type Unmarked = (With<Mesh3d>, Without<AutoLod>, Without<LodMember>);
+/// Mesh entities that neither carry [`AutoLod`] nor are generated levels nor opted out.
+type Unmarked = (
+    With<Mesh3d>,
+    Without<AutoLod>,
+    Without<LodMember>,
+    Without<NoAutoLod>,
+);
 
 /// Entities with nothing started yet.
 type Idle = (Without<LodTask>, Without<LodGroup>, Without<LodFailed>);
@@ -341,41 +369,14 @@ fn finish(
 /// assert_eq!(r[2].end_margin.end, f32::MAX);
 /// ```
 pub fn visibility_ranges(distances: &[f32], fade: f32) -> Vec<VisibilityRange> {
-    let fade = fade.max(0.0);
-    let margin = |d: f32| -> Range<f32> { d..d * (1.0 + fade) };
-    let n = distances.len();
-    // Keep a level when the next kept one starts after its own fade-in has finished.
-    let mut kept = vec![false; n];
-    let mut next_start = f32::MAX;
-    for i in (0..n).rev() {
-        let start_end = if i == 0 {
-            0.0
-        } else {
-            margin(distances[i]).end
-        };
-        if start_end <= next_start && (i == 0 || distances[i] < next_start) {
-            kept[i] = true;
-            next_start = if i == 0 { 0.0 } else { distances[i] };
-        }
-    }
-    let mut ranges = vec![VisibilityRange::default(); n];
-    let mut start = 0.0..0.0;
-    for i in 0..n {
-        if !kept[i] {
-            continue;
-        }
-        let end = match (i + 1..n).find(|&j| kept[j]) {
-            Some(j) => margin(distances[j]),
-            None => f32::MAX..f32::MAX,
-        };
-        ranges[i] = VisibilityRange {
-            start_margin: start.clone(),
-            end_margin: end.clone(),
+    fade_bands(distances, fade)
+        .into_iter()
+        .map(|(start, end)| VisibilityRange {
+            start_margin: start,
+            end_margin: end,
             use_aabb: false,
-        };
-        start = end;
-    }
-    ranges
+        })
+        .collect()
 }
 
 /// Gives the levels of every mesh whose [`MeshMorphWeights`] changed the same weights.

@@ -16,7 +16,8 @@ pub fn add_section(app: &mut App) {
 }
 
 /// Frame durations of the last second.
-#[derive(Resource, Debug, Default, Clone)]
+#[derive(Resource, Debug, Default, Clone, Reflect)]
+#[reflect(Resource, Default, Debug, Clone)]
 pub struct FrameTimes {
     recent: VecDeque<f32>,
 }

@@ -29,7 +29,7 @@ pub fn add_section(app: &mut App) {
 
 /// Whether the help is shown, and the key that toggles it.
 #[derive(Resource, Debug, Clone, Reflect)]
-#[reflect(Resource)]
+#[reflect(Resource, Default, Debug, Clone)]
 pub struct HelpSettings {
     /// Show the help.
     pub visible: bool,

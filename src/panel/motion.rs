@@ -19,7 +19,8 @@ pub fn add_section(app: &mut App) {
 }
 
 /// What the section remembers between frames.
-#[derive(Resource, Debug, Clone)]
+#[derive(Resource, Debug, Clone, Reflect)]
+#[reflect(Resource, Default, Debug, Clone)]
 pub struct MotionPanelState {
     /// Cross-fade time of Play.
     pub transition: f32,

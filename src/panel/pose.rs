@@ -35,7 +35,7 @@ pub fn add_section(app: &mut App) {
 
 /// The pose editor's keys (undo and redo with Ctrl held).
 #[derive(Resource, Debug, Clone, Reflect)]
-#[reflect(Resource)]
+#[reflect(Resource, Default, Debug, Clone)]
 pub struct PoseShortcuts {
     /// Pauses the panel's character for editing, or resumes its clip.
     pub pause: KeyCode,
@@ -84,7 +84,8 @@ pub fn pose_shortcuts(
 }
 
 /// What the section remembers between frames.
-#[derive(Resource, Debug, Clone, Default)]
+#[derive(Resource, Debug, Clone, Default, Reflect)]
+#[reflect(Resource, Default, Debug, Clone)]
 pub struct PosePanelState {
     /// Library clip a key is saved into.
     pub clip: String,

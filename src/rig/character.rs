@@ -16,7 +16,8 @@ use super::retarget::canonical_names;
 use super::skeleton::{JointTransform, Pose, Skeleton};
 
 /// How a rig's joints are paired with the joints of a library clip's skeleton.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq, Eq, Reflect)]
+#[reflect(Default, Debug, Clone, PartialEq)]
 pub enum BoneMapSpec {
     /// By canonical names (CMU, Mixamo and Biovision "Collar" conventions are detected).
     #[default]
@@ -26,7 +27,8 @@ pub enum BoneMapSpec {
 }
 
 /// A character's rig, on the entity whose space is the rig's model space.
-#[derive(Component, Debug, Clone)]
+#[derive(Component, Debug, Clone, Reflect)]
+#[reflect(Component, Debug, Clone)]
 pub struct Rig {
     /// The skeleton; roots' rest transforms are in model space.
     pub skeleton: Skeleton,
@@ -50,7 +52,7 @@ pub struct Rig {
 
 /// Marks a joint entity of a [`Rig`].
 #[derive(Component, Debug, Clone, Copy, PartialEq, Eq, Reflect)]
-#[reflect(Component)]
+#[reflect(Component, Debug, Clone, PartialEq)]
 pub struct RigJoint {
     /// The entity with the [`Rig`].
     pub rig: Entity,

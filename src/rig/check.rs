@@ -11,7 +11,8 @@ use super::picking::{BoneProxy, ProxyMaterials};
 use super::plausibility::{Issue, LimitTable, PlausibilitySettings, Report, check_pose};
 
 /// The limit table and physical settings of the check.
-#[derive(Resource, Debug, Clone)]
+#[derive(Resource, Debug, Clone, Reflect)]
+#[reflect(Resource, Default, Debug, Clone)]
 pub struct PlausibilityConfig {
     /// Per-joint limits (humanoid defaults; tunable).
     pub table: LimitTable,
@@ -36,7 +37,8 @@ impl Default for PlausibilityConfig {
 }
 
 /// The plausibility report of a rig's current pose.
-#[derive(Component, Debug, Clone)]
+#[derive(Component, Debug, Clone, Reflect)]
+#[reflect(Component, Debug, Clone)]
 pub struct PoseReport(pub Report);
 
 impl PoseReport {

@@ -25,7 +25,8 @@ use super::retarget::{RetargetOptions, Retargeter};
 use super::skeleton::Pose;
 
 /// Which preset of eq. (10) a drag uses (see [`Eq10`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Reflect)]
+#[reflect(Default, Debug, Clone, PartialEq)]
 pub enum DragMapping {
     /// Pitch from vertical drags, yaw from horizontal ones ([`Eq10::trackball`]).
     #[default]
@@ -35,7 +36,8 @@ pub enum DragMapping {
 }
 
 /// A selected joint of a character.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Reflect)]
+#[reflect(Debug, Clone, PartialEq)]
 pub struct SelectedJoint {
     /// The entity with the [`Rig`].
     pub character: Entity,
@@ -44,7 +46,8 @@ pub struct SelectedJoint {
 }
 
 /// A drag in progress.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Reflect)]
+#[reflect(Debug, Clone)]
 pub struct ActiveDrag {
     /// The character.
     pub character: Entity,
@@ -61,7 +64,8 @@ pub struct ActiveDrag {
 }
 
 /// State of the pose editor.
-#[derive(Resource, Debug)]
+#[derive(Resource, Debug, Reflect)]
+#[reflect(Resource, Default, Debug)]
 pub struct PoseEditor {
     /// Order of the Euler angles shown and typed.
     pub order: EulerOrder,
@@ -133,7 +137,8 @@ impl PoseEditor {
 }
 
 /// Marks a character being edited: its player is paused and its joints are not animated.
-#[derive(Component, Debug, Clone, Copy, Default)]
+#[derive(Component, Debug, Clone, Copy, Default, Reflect)]
+#[reflect(Component, Default, Debug, Clone)]
 pub struct PoseEditing;
 
 /// A joint of a character was turned by the editor (drag, typed angles, undo or redo).

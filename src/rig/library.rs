@@ -18,7 +18,8 @@ use super::pose_edit::{save_key, save_key_bvh};
 use super::skeleton::{Pose, PoseClip, Skeleton, SkeletonError};
 
 /// One clip of the library.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Reflect)]
+#[reflect(Debug, Clone)]
 pub struct MotionClip {
     /// The skeleton the poses belong to.
     pub skeleton: Skeleton,
@@ -63,7 +64,8 @@ pub enum MotionError {
 }
 
 /// Named motion clips, in insertion order.
-#[derive(Resource, Debug, Default)]
+#[derive(Resource, Debug, Default, Reflect)]
+#[reflect(Resource, Default, Debug)]
 pub struct MotionLibrary {
     clips: Vec<(String, MotionClip)>,
     pending: Vec<(String, Handle<BvhMotion>)>,

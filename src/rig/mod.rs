@@ -46,28 +46,24 @@
 //! }
 //! ```
 
-pub mod bvh;
+pub(crate) mod core;
+
+pub use self::core::{
+    bvh, euler, limits, plausibility, pose_edit, prototype, retarget, skeleton, tube,
+};
+
 pub mod character;
 pub mod check;
 pub mod clip;
-mod dynamics;
 pub mod editor;
-pub mod euler;
 pub mod label;
 pub mod library;
-pub mod limits;
 pub mod loader;
 pub mod picking;
-pub mod plausibility;
 pub mod playback;
 mod plugin;
 pub mod pointer;
-pub mod pose_edit;
-pub mod prototype;
-pub mod retarget;
-pub mod skeleton;
 pub mod spawn;
-pub mod tube;
 
 pub use character::{BoneMapSpec, Rig, RigJoint, name_path_targets};
 pub use check::{PlausibilityConfig, PoseReport};
@@ -76,7 +72,7 @@ pub use label::BvhAssetLabel;
 pub use library::{MotionClip, MotionError, MotionLibrary};
 pub use loader::{BvhLoadError, BvhLoader, BvhLoaderSettings, BvhMotion, BvhSource, RigSkeleton};
 pub use picking::{BoneProxy, ProxyMaterials};
-pub use playback::{BlendMotions, CharacterMotion, CharacterMotions, PlayMotion};
+pub use playback::{AutoplayMotion, BlendMotions, CharacterMotion, CharacterMotions, PlayMotion};
 pub use plugin::{RigPlugin, RigSystems};
 pub use pointer::{BoneHit, BoneRayCast};
 pub use spawn::{GltfRig, PrototypeCharacter, PrototypeParts};

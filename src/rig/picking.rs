@@ -17,7 +17,7 @@ use super::character::Rig;
 
 /// A pickable stand-in for one bone.
 #[derive(Component, Debug, Clone, Copy, PartialEq, Eq, Reflect)]
-#[reflect(Component)]
+#[reflect(Component, Debug, Clone, PartialEq)]
 pub struct BoneProxy {
     /// The entity with the [`Rig`].
     pub rig: Entity,
@@ -28,7 +28,8 @@ pub struct BoneProxy {
 }
 
 /// The materials of bone proxies.
-#[derive(Resource, Debug, Clone)]
+#[derive(Resource, Debug, Clone, Reflect)]
+#[reflect(Resource, Debug, Clone)]
 pub struct ProxyMaterials {
     /// Fully transparent.
     pub hidden: Handle<StandardMaterial>,
@@ -117,6 +118,8 @@ pub fn spawn_bone_proxies(
                 Visibility::Inherited,
                 NotShadowCaster,
                 NotShadowReceiver,
+                // A character's AutoLod is for its body, not for these helpers.
+                crate::lod::NoAutoLod,
                 ChildOf(rig.joints[joint]),
             ));
             if let Some(bounds) = bounds {

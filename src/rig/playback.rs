@@ -20,7 +20,8 @@ use super::retarget::{BoneMap, RetargetOptions, Retargeter};
 use super::skeleton::{PoseClip, Skeleton};
 
 /// One library clip as prepared for one character.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Reflect)]
+#[reflect(Debug, Clone)]
 pub struct CharacterMotion {
     /// Library name.
     pub name: String,
@@ -39,7 +40,8 @@ pub struct CharacterMotion {
 }
 
 /// The library clips prepared for one character, on the rig's player entity.
-#[derive(Component, Debug, Clone)]
+#[derive(Component, Debug, Clone, Reflect)]
+#[reflect(Component, Debug, Clone)]
 pub struct CharacterMotions {
     /// The rig entity.
     pub rig: Entity,
@@ -179,6 +181,63 @@ pub fn sync_character_motions(
         commands
             .entity(rig.player)
             .insert((AnimationGraphHandle(state.graph.clone()), state));
+    }
+}
+
+/// Plays library clip `clip` on this character (the entity with the [`Rig`]) as soon as it
+/// can: library clips load and retarget asynchronously, so a character spawned with this
+/// component starts its clip the frame its [`CharacterMotions`] include it, then the
+/// component removes itself. Put a new one on to play another clip.
+///
+/// ```no_run
+/// use bevy::prelude::*;
+/// use bevy_walkthrough::prelude::*;
+/// use bevy_walkthrough::rig::AutoplayMotion;
+///
+/// fn spawn(mut commands: Commands, assets: Res<AssetServer>, mut library: ResMut<MotionLibrary>) {
+///     library.load("jumps", assets.load("mocap/cmu_01_01_jumps.bvh"));
+///     commands.spawn((PrototypeCharacter::default(), AutoplayMotion::looped("jumps")));
+/// }
+/// ```
+#[derive(Component, Debug, Clone, PartialEq, Eq, Reflect)]
+#[reflect(Component, Debug, Clone, PartialEq)]
+pub struct AutoplayMotion {
+    /// Library clip name.
+    pub clip: String,
+    /// Loop the clip.
+    pub repeat: bool,
+}
+
+impl AutoplayMotion {
+    /// Plays `clip` in a loop once it is ready.
+    pub fn looped(clip: impl Into<String>) -> Self {
+        Self {
+            clip: clip.into(),
+            repeat: true,
+        }
+    }
+}
+
+/// Sends the [`PlayMotion`] of each [`AutoplayMotion`] whose clip is ready on its character.
+pub fn autoplay_motions(
+    mut commands: Commands,
+    waiting: Query<(Entity, &Rig, &AutoplayMotion)>,
+    motions: Query<&CharacterMotions>,
+    mut play: MessageWriter<PlayMotion>,
+) {
+    for (character, rig, autoplay) in &waiting {
+        if motions
+            .get(rig.player)
+            .is_ok_and(|m| m.get(&autoplay.clip).is_some())
+        {
+            play.write(PlayMotion {
+                character,
+                clip: autoplay.clip.clone(),
+                transition: Duration::ZERO,
+                repeat: autoplay.repeat,
+            });
+            commands.entity(character).remove::<AutoplayMotion>();
+        }
     }
 }
 

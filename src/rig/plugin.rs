@@ -7,15 +7,59 @@ use bevy::picking::mesh_picking::MeshPickingPlugin;
 use bevy::picking::pointer::PointerInput;
 use bevy::prelude::*;
 
-use super::character::RigJoint;
-use super::check::{PlausibilityConfig, check_poses, draw_rig_gizmos, highlight_proxies};
-use super::editor::{PoseCommand, PoseEditor, apply_pose_commands};
+use super::character::{Rig, RigJoint};
+use super::check::{
+    PlausibilityConfig, PoseReport, check_poses, draw_rig_gizmos, highlight_proxies,
+};
+use super::editor::{PoseCommand, PoseEditing, PoseEditor, apply_pose_commands};
 use super::library::{MotionLibrary, import_loaded_motions};
 use super::loader::{BvhLoader, BvhMotion, BvhSource, EXTENSIONS, RigSkeleton};
 use super::picking::{BoneProxy, ProxyMaterials, spawn_bone_proxies};
-use super::playback::{BlendMotions, PlayMotion, play_motions, sync_character_motions};
+use super::playback::{
+    AutoplayMotion, BlendMotions, CharacterMotions, PlayMotion, autoplay_motions, play_motions,
+    sync_character_motions,
+};
 use super::pointer::edit_with_pointer;
-use super::spawn::{build_prototypes, rig_gltf_skins};
+use super::spawn::{GltfRig, PrototypeCharacter, PrototypeParts, build_prototypes, rig_gltf_skins};
+
+// Kernel types held by the rig's components and resources, reflected as opaque values
+// (core/ stays free of Bevy).
+bevy::reflect::impl_reflect_opaque!(
+    (in bevy_walkthrough::rig::skeleton) crate::rig::skeleton::Skeleton(Debug, Clone, PartialEq)
+);
+bevy::reflect::impl_reflect_opaque!(
+    (in bevy_walkthrough::rig::skeleton) crate::rig::skeleton::PoseClip(Debug, Clone, PartialEq, Default)
+);
+bevy::reflect::impl_reflect_opaque!(
+    (in bevy_walkthrough::rig::bvh) crate::rig::bvh::Bvh(Debug, Clone, PartialEq)
+);
+bevy::reflect::impl_reflect_opaque!(
+    (in bevy_walkthrough::rig::bvh) crate::rig::bvh::BvhRig(Debug, Clone, PartialEq)
+);
+bevy::reflect::impl_reflect_opaque!(
+    (in bevy_walkthrough::rig::prototype) crate::rig::prototype::Proportions(Debug, Clone, PartialEq, Default)
+);
+bevy::reflect::impl_reflect_opaque!(
+    (in bevy_walkthrough::rig::limits) crate::rig::limits::LimitTable(Debug, Clone, PartialEq)
+);
+bevy::reflect::impl_reflect_opaque!(
+    (in bevy_walkthrough::rig::plausibility) crate::rig::plausibility::PlausibilitySettings(Debug, Clone, PartialEq, Default)
+);
+bevy::reflect::impl_reflect_opaque!(
+    (in bevy_walkthrough::rig::plausibility) crate::rig::plausibility::Report(Debug, Clone, PartialEq)
+);
+bevy::reflect::impl_reflect_opaque!(
+    (in bevy_walkthrough::rig::euler) crate::rig::euler::EulerOrder(Debug, Clone, PartialEq, Hash, Default)
+);
+bevy::reflect::impl_reflect_opaque!(
+    (in bevy_walkthrough::rig::pose_edit) crate::rig::pose_edit::Eq10Form(Debug, Clone, PartialEq, Default)
+);
+bevy::reflect::impl_reflect_opaque!(
+    (in bevy_walkthrough::rig::pose_edit) crate::rig::pose_edit::DragSession(Debug, Clone, PartialEq)
+);
+bevy::reflect::impl_reflect_opaque!(
+    (in bevy_walkthrough::rig::pose_edit) crate::rig::pose_edit::EditHistory(Debug, Clone, PartialEq, Default)
+);
 
 /// Character rigs, the motion library and mouse pose editing (paper III.D–E).
 ///
@@ -80,6 +124,18 @@ impl Plugin for RigPlugin {
             .add_message::<PointerInput>()
             .register_type::<RigJoint>()
             .register_type::<BoneProxy>()
+            .register_type::<AutoplayMotion>()
+            .register_type::<Rig>()
+            .register_type::<PrototypeCharacter>()
+            .register_type::<PrototypeParts>()
+            .register_type::<GltfRig>()
+            .register_type::<CharacterMotions>()
+            .register_type::<PoseEditing>()
+            .register_type::<PoseReport>()
+            .register_type::<MotionLibrary>()
+            .register_type::<PoseEditor>()
+            .register_type::<PlausibilityConfig>()
+            .register_type::<ProxyMaterials>()
             .configure_sets(
                 Update,
                 (
@@ -103,6 +159,7 @@ impl Plugin for RigPlugin {
                     build_prototypes,
                     spawn_bone_proxies,
                     sync_character_motions,
+                    autoplay_motions,
                     play_motions,
                     apply_pose_commands,
                 )

@@ -40,7 +40,8 @@ use super::skeleton::{Joint, Skeleton};
 ///     });
 /// }
 /// ```
-#[derive(Component, Debug, Clone, PartialEq)]
+#[derive(Component, Debug, Clone, PartialEq, Reflect)]
+#[reflect(Component, Default, Debug, Clone, PartialEq)]
 #[require(Transform, Visibility)]
 pub struct PrototypeCharacter {
     /// Height and body proportions.
@@ -59,7 +60,8 @@ impl Default for PrototypeCharacter {
 }
 
 /// The entities a prototype character was built from (despawned on rebuild).
-#[derive(Component, Debug, Clone)]
+#[derive(Component, Debug, Clone, Reflect)]
+#[reflect(Component, Debug, Clone)]
 pub struct PrototypeParts {
     /// The skinned body.
     pub body: Entity,
@@ -189,7 +191,8 @@ pub fn build_prototypes(
 ///     ));
 /// }
 /// ```
-#[derive(Component, Debug, Clone, PartialEq)]
+#[derive(Component, Debug, Clone, PartialEq, Reflect)]
+#[reflect(Component, Default, Debug, Clone, PartialEq)]
 pub struct GltfRig {
     /// Metres per scene unit (for the plausibility check).
     pub meters_per_unit: f32,

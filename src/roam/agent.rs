@@ -17,20 +17,16 @@
 //! 4. **Re-plan.** Whenever the map changes, the rest of the course is checked against the
 //!    grid; if a leg now crosses a blocked cell the agent stops and plans again.
 
-use std::cell::RefCell;
-use std::time::Instant;
-
 use bevy::prelude::*;
 use bevy::tasks::{AsyncComputeTaskPool, Task, block_on, poll_once};
 
-use super::follow::{Follower, centre, course};
-use super::grid::{check_path, nearest_free, octile};
-use super::hierarchy::{Hierarchy, PlanMode};
-use super::map::{Layer, MapStats, RoamMap};
-use super::navgrid::NavGrid;
+use super::Layer;
+use super::follow::{Follower, course};
+use super::grid::{check_path, octile};
+use super::hierarchy::PlanMode;
+use super::map::{MapStats, RoamMap};
 use super::plugin::RoamSettings;
-use super::route::Scratch;
-use super::smoothing::{segment_clear, string_pull};
+use super::query::{NoPath, Planned, course_clear, ends, plan};
 
 /// Walk to `target` around every obstacle, at `speed`, keeping `radius` clear of them.
 /// Works on any entity with a top-level `Transform`: a character or the camera.
@@ -43,7 +39,7 @@ use super::smoothing::{segment_clear, string_pull};
 /// assert_eq!((walker.speed, camera.target), (1.2, None));
 /// ```
 #[derive(Component, Debug, Clone, Copy, PartialEq, Reflect)]
-#[reflect(Component)]
+#[reflect(Component, Default, Debug, Clone, PartialEq)]
 #[require(Transform, RoamAgent)]
 pub struct Roam {
     /// Where to go (`None`: stay).
@@ -102,7 +98,8 @@ impl Roam {
 }
 
 /// What one plan cost and produced.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Reflect)]
+#[reflect(Debug, Clone, PartialEq)]
 pub struct PlanStats {
     /// Planner plus string pulling, microseconds.
     pub micros: f32,
@@ -121,7 +118,8 @@ pub struct PlanStats {
 }
 
 /// Planner figures for the walkthrough panel.
-#[derive(Resource, Debug, Clone, Default, PartialEq)]
+#[derive(Resource, Debug, Clone, Default, PartialEq, Reflect)]
+#[reflect(Resource, Default, Debug, Clone, PartialEq)]
 pub struct RoamStats {
     /// The latest successful plan, and whose it was.
     pub last_plan: Option<(Entity, PlanStats)>,
@@ -138,7 +136,8 @@ pub struct RoamStats {
 }
 
 /// The path a [`Roam`] entity is walking (present while it walks).
-#[derive(Component, Debug, Clone, PartialEq)]
+#[derive(Component, Debug, Clone, PartialEq, Reflect)]
+#[reflect(Component, Debug, Clone, PartialEq)]
 pub struct RoamPath {
     /// Where it leads (the target, or the free cell it was snapped to).
     pub target: Vec3,
@@ -167,21 +166,6 @@ pub struct PathFound {
     pub waypoints: usize,
     /// Whether it replaces a path the grid changed under.
     pub replanned: bool,
-}
-
-/// Why no path was found.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Reflect)]
-pub enum NoPath {
-    /// The entity stands outside the nav map.
-    StartOffMap,
-    /// The entity stands on an obstacle with no free cell within `snap_cells`.
-    StartBlocked,
-    /// The target is outside the nav map.
-    TargetOffMap,
-    /// The target is on an obstacle with no free cell within `snap_cells`.
-    TargetBlocked,
-    /// No path joins them.
-    Unreachable,
 }
 
 /// No path leads to the target; the entity stays where it is (it tries again when the map
@@ -219,89 +203,6 @@ pub(super) struct RoamAgent {
     follower: Option<Follower>,
     /// Map generation the course was last checked at.
     checked: u64,
-}
-
-/// The ends of one query, in cells and grid units.
-#[derive(Debug, Clone, Copy)]
-struct Ends {
-    start: UVec2,
-    goal: UVec2,
-    from: Vec2,
-    to: Vec2,
-}
-
-/// A finished plan.
-struct Planned {
-    ends: Ends,
-    target: Vec3,
-    cells: Vec<UVec2>,
-    waypoints: Vec<UVec2>,
-    found: bool,
-    expanded: usize,
-    micros: f32,
-    off_thread: bool,
-    mode: PlanMode,
-}
-
-thread_local! {
-    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
-}
-
-/// Plans and string-pulls (on whichever thread calls it).
-fn plan(planner: &Hierarchy, ends: Ends, target: Vec3, off_thread: bool) -> Planned {
-    let t = Instant::now();
-    let route = SCRATCH.with_borrow_mut(|s| planner.plan(s, ends.start, ends.goal));
-    let (cells, expanded, found) = match route {
-        Some(r) => (r.path.cells, r.expanded, true),
-        None => (Vec::new(), 0, false),
-    };
-    let waypoints = string_pull(planner.grid(), &cells).waypoints;
-    Planned {
-        ends,
-        target,
-        cells,
-        waypoints,
-        found,
-        expanded,
-        micros: t.elapsed().as_secs_f32() * 1e6,
-        off_thread,
-        mode: planner.mode(),
-    }
-}
-
-/// Maps a query's ends to free cells.
-fn ends(nav: &NavGrid, snap: u32, from: Vec3, target: Vec3) -> Result<(Ends, Vec3), NoPath> {
-    let grid = nav.grid();
-    let here = nav.world_to_cell(from).ok_or(NoPath::StartOffMap)?;
-    let start = nearest_free(grid, here, snap).ok_or(NoPath::StartBlocked)?;
-    let cell = nav.world_to_cell(target).ok_or(NoPath::TargetOffMap)?;
-    let goal = nearest_free(grid, cell, snap).ok_or(NoPath::TargetBlocked)?;
-    let (to, target) = if goal == cell {
-        (nav.to_grid(target), target)
-    } else {
-        (centre(goal), nav.to_world(centre(goal)))
-    };
-    let from = nav.to_grid(from);
-    Ok((
-        Ends {
-            start,
-            goal,
-            from,
-            to,
-        },
-        target,
-    ))
-}
-
-/// Whether the rest of a course still touches only free cells.
-fn course_clear(nav: &NavGrid, follower: &Follower) -> bool {
-    let rest = &follower.points()[follower.next_index().min(follower.points().len())..];
-    let mut at = follower.position();
-    rest.iter().all(|&p| {
-        let ok = segment_clear(nav.grid(), at, p);
-        at = p;
-        ok
-    })
 }
 
 /// Starts plans for new targets and for paths the grid changed under.

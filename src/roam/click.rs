@@ -27,7 +27,7 @@ use super::map::RoamGround;
 ///     .run();
 /// ```
 #[derive(Component, Debug, Default, Clone, Copy, PartialEq, Eq, Reflect)]
-#[reflect(Component, Default)]
+#[reflect(Component, Default, Debug, Clone, PartialEq)]
 pub struct ClickToRoam;
 
 /// The world point of a primary click on `RoamGround` (the clicked mesh or any ancestor

@@ -4,9 +4,10 @@
 
 use bevy::prelude::*;
 
+use super::Layer;
 use super::agent::{Roam, RoamPath};
 use super::hierarchy::Rule;
-use super::map::{Layer, RoamMap};
+use super::map::RoamMap;
 
 /// What the roam gizmos draw. Drawn only when the app has Bevy's gizmos.
 ///
@@ -16,7 +17,7 @@ use super::map::{Layer, RoamMap};
 /// assert!(on.regions && on.paths && !on.blocked);
 /// ```
 #[derive(Resource, Debug, Clone, Copy, PartialEq, Eq, Reflect)]
-#[reflect(Resource, Default)]
+#[reflect(Resource, Default, Debug, Clone, PartialEq)]
 pub struct RoamDebugSettings {
     /// Master switch (off by default).
     pub enabled: bool,

@@ -1,6 +1,7 @@
 //! The nav map of a scene (paper III.G: the scene model "regarded as a complete map"): the
 //! world-space triangles of meshes marked [`RoamGround`] and [`RoamObstacle`], rasterised
-//! into a [`NavGrid`] per agent radius, each with its [`Hierarchy`] planner.
+//! into a [`NavGrid`](super::navgrid::NavGrid) per agent radius, each with its [`Hierarchy`]
+//! planner (the kernel's [`layers`](super::layers)).
 //!
 //! Stages, every frame in [`RoamSystems::Map`](super::RoamSystems::Map):
 //! 1. **Scan.** For each marked entity, the meshes on it and under it (`Mesh3d`, so scene
@@ -27,67 +28,31 @@ use std::time::Instant;
 use bevy::asset::AssetId;
 use bevy::ecs::system::SystemParam;
 use bevy::math::Affine3A;
-use bevy::mesh::{PrimitiveTopology, VertexAttributeValues};
 use bevy::prelude::*;
 use bevy::tasks::{AsyncComputeTaskPool, Task, block_on, poll_once};
 
 use super::agent::{Roam, RoamStats};
 use super::hierarchy::{Hierarchy, PlanMode};
-use super::navgrid::{NavGrid, NavGridSettings, Triangle};
+use super::layers::{Layer, build_layers, radius_class, radius_classes};
+use super::navgrid::{NavGridSettings, Triangle};
 use super::plugin::RoamSettings;
 use crate::lod::LodMember;
+use crate::mesh::mesh_positions;
 
 /// Marks walkable ground: this entity's mesh and every mesh under it.
 #[derive(Component, Debug, Default, Clone, Copy, PartialEq, Eq, Reflect)]
-#[reflect(Component, Default)]
+#[reflect(Component, Default, Debug, Clone, PartialEq)]
 pub struct RoamGround;
 
 /// Marks an obstacle: this entity's mesh and every mesh under it. Moving it rebuilds only
 /// the cells around its old and new footprints.
 #[derive(Component, Debug, Default, Clone, Copy, PartialEq, Eq, Reflect)]
-#[reflect(Component, Default)]
+#[reflect(Component, Default, Debug, Clone, PartialEq)]
 pub struct RoamObstacle;
 
-/// One nav grid, for agents of one radius class, and its planner.
-#[derive(Debug, Clone)]
-pub struct Layer {
-    radius: f32,
-    nav: NavGrid,
-    planner: Arc<Hierarchy>,
-    settled: bool,
-}
-
-impl Layer {
-    /// The inflation radius of the grid (an agent's radius rounded up to a quarter cell).
-    pub fn radius(&self) -> f32 {
-        self.radius
-    }
-
-    /// The current grid, obstacle moves included.
-    pub fn nav(&self) -> &NavGrid {
-        &self.nav
-    }
-
-    /// The planner; its grid lags [`Layer::nav`] while a local rebuild runs.
-    pub fn planner(&self) -> &Arc<Hierarchy> {
-        &self.planner
-    }
-
-    /// Whether the planner has caught up with every change of the grid.
-    pub fn is_settled(&self) -> bool {
-        self.settled
-    }
-
-    /// Whether the cell under a world position is free (false off the map).
-    pub fn is_free_at(&self, position: Vec3) -> bool {
-        self.nav
-            .world_to_cell(position)
-            .is_some_and(|c| self.nav.grid().is_free(c))
-    }
-}
-
 /// Figures of the nav map, for the walkthrough panel ([`RoamStats::map`]).
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, Reflect)]
+#[reflect(Default, Debug, Clone, PartialEq)]
 pub struct MapStats {
     /// Full builds finished.
     pub full_builds: u64,
@@ -120,21 +85,29 @@ pub struct MapStats {
 }
 
 /// The nav map: one [`Layer`] per agent radius class, kept up to date with the marked
-/// meshes (see the module docs).
-#[derive(Resource, Default)]
+/// meshes (see the module docs). Its grids, planners, mesh sources and running task are
+/// runtime state, not reflected (reflection shows the generation, the queue and the stats).
+#[derive(Resource, Default, Reflect)]
+#[reflect(Resource, Default)]
 pub struct RoamMap {
+    #[reflect(ignore)]
     layers: Vec<Layer>,
     generation: u64,
     epoch: u64,
+    #[reflect(ignore)]
     ground: BTreeMap<Entity, Source>,
+    #[reflect(ignore)]
     obstacles: BTreeMap<Entity, Source>,
+    #[reflect(ignore)]
     ground_all: Arc<Vec<Triangle>>,
+    #[reflect(ignore)]
     obstacles_all: Arc<Vec<Triangle>>,
     /// Settings and radii of the latest full build started.
     built_with: Option<(RoamSettings, Vec<f32>)>,
     full_pending: bool,
     queued: Vec<Vec<(UVec2, bool)>>,
     /// The running task; `true` for a full build.
+    #[reflect(ignore)]
     job: Option<(bool, Task<Done>)>,
     stats: MapStats,
 }
@@ -187,11 +160,6 @@ enum Done {
         planners: Vec<(usize, Hierarchy)>,
         ms: f32,
     },
-}
-
-/// Radius classes are quarter cells, rounded up.
-fn radius_class(radius: f32, cell: f32) -> u32 {
-    (radius.max(0.0) / (cell * 0.25) - 1e-3).ceil().max(0.0) as u32
 }
 
 /// The marked entities and the meshes under them.
@@ -331,32 +299,9 @@ fn scan(root: Entity, marked: &Marked) -> Source {
 /// Appends a triangle-list mesh's triangles in world space; other topologies, meshes
 /// without main-world data and out-of-range indices are skipped.
 fn mesh_triangles(mesh: &Mesh, affine: &Affine3A, out: &mut Vec<Triangle>) {
-    if mesh.primitive_topology() != PrimitiveTopology::TriangleList {
-        return;
-    }
-    let Ok(Some(VertexAttributeValues::Float32x3(positions))) =
-        mesh.try_attribute_option(Mesh::ATTRIBUTE_POSITION)
-    else {
-        return;
-    };
-    let world: Vec<Vec3> = positions
-        .iter()
-        .map(|p| affine.transform_point3(Vec3::from(*p)))
-        .collect();
-    let triangle =
-        |i: usize, j: usize, k: usize| Some([*world.get(i)?, *world.get(j)?, *world.get(k)?]);
-    match mesh.try_indices_option() {
-        Ok(Some(indices)) => {
-            let idx: Vec<usize> = indices.iter().collect();
-            out.extend(
-                idx.chunks_exact(3)
-                    .filter_map(|c| triangle(c[0], c[1], c[2])),
-            );
-        }
-        Ok(None) => {
-            out.extend((0..world.len() / 3).filter_map(|t| triangle(3 * t, 3 * t + 1, 3 * t + 2)))
-        }
-        Err(_) => {}
+    if let Ok(mut data) = mesh_positions(mesh) {
+        data.transform(*affine);
+        out.extend(data.triangles());
     }
 }
 
@@ -370,18 +315,13 @@ fn flatten(sources: &BTreeMap<Entity, Source>) -> Vec<Triangle> {
 /// Radius classes needed: every agent's plus those of the last build (never fewer), or the
 /// default radius when there is none; as radii, ascending.
 fn wanted_radii(map: &RoamMap, s: &RoamSettings, agents: impl Iterator<Item = f32>) -> Vec<f32> {
-    let cell = s.cell_size;
-    let quarter = cell * 0.25;
-    let mut classes: Vec<u32> = agents.map(|r| radius_class(r, cell)).collect();
-    if let Some((_, radii)) = map.built_with.as_ref().filter(|b| b.0.cell_size == cell) {
-        classes.extend(radii.iter().map(|&r| radius_class(r, cell)));
-    }
-    if classes.is_empty() {
-        classes.push(radius_class(s.default_radius, cell));
-    }
-    classes.sort_unstable();
-    classes.dedup();
-    classes.into_iter().map(|c| c as f32 * quarter).collect()
+    let previous = map
+        .built_with
+        .as_ref()
+        .filter(|b| b.0.cell_size == s.cell_size)
+        .map(|b| b.1.clone())
+        .unwrap_or_default();
+    radius_classes(agents.chain(previous), s.default_radius, s.cell_size)
 }
 
 /// Re-rasterises the dirty rectangles of every layer now and queues the planner updates.
@@ -389,13 +329,9 @@ fn patch_layers(map: &mut RoamMap, moved: &[(Vec<Triangle>, Vec<Triangle>)]) {
     let (ground, obstacles) = (map.ground_all.clone(), map.obstacles_all.clone());
     for (i, layer) in map.layers.iter_mut().enumerate() {
         for (old, new) in moved {
-            let Some(rect) = layer.nav.dirty_rect(old, new) else {
-                continue;
-            };
-            let changes = layer.nav.rebuild(rect, &ground, &obstacles);
+            let changes = layer.patch(old, new, &ground, &obstacles);
             if !changes.is_empty() {
-                layer.settled = false;
-                map.queued[i].extend(changes.iter().map(|c| (c.cell, c.blocked)));
+                map.queued[i].extend(changes);
                 map.generation += 1;
             }
         }
@@ -421,7 +357,23 @@ fn start_job(map: &mut RoamMap, settings: &RoamSettings, radii: Vec<f32>) {
         let settings = settings.clone();
         let task = pool.spawn(async move {
             let t = Instant::now();
-            let layers = build_layers(&settings, &ground, &obstacles, &radii);
+            let grid = NavGridSettings {
+                cell_size: settings.cell_size,
+                min: Vec2::ZERO,
+                max: Vec2::ZERO,
+                agent_radius: 0.0,
+                agent_height: settings.agent_height,
+                step_height: settings.step_height,
+            };
+            let bounds = settings.bounds.map(|r| (r.min, r.max));
+            let layers = build_layers(
+                grid,
+                bounds,
+                settings.hierarchy,
+                &ground,
+                &obstacles,
+                &radii,
+            );
             Done::Full {
                 layers,
                 ms: t.elapsed().as_secs_f32() * 1e3,
@@ -458,50 +410,6 @@ fn start_job(map: &mut RoamMap, settings: &RoamSettings, radii: Vec<f32>) {
         }
     });
     map.job = Some((false, task));
-}
-
-/// Rasterises and plans one layer per radius (runs on the task pool).
-fn build_layers(
-    s: &RoamSettings,
-    ground: &[Triangle],
-    obstacles: &[Triangle],
-    radii: &[f32],
-) -> Result<Vec<Layer>, String> {
-    let (min, max) = match s.bounds {
-        Some(r) => (r.min, r.max),
-        None => xz_bounds(ground).ok_or("no RoamGround mesh triangles yet")?,
-    };
-    radii
-        .iter()
-        .map(|&radius| {
-            let grid_settings = NavGridSettings {
-                cell_size: s.cell_size,
-                min,
-                max,
-                agent_radius: radius,
-                agent_height: s.agent_height,
-                step_height: s.step_height,
-            };
-            let nav =
-                NavGrid::build(grid_settings, ground, obstacles).map_err(|e| e.to_string())?;
-            let planner =
-                Hierarchy::build(nav.grid().clone(), s.hierarchy).map_err(|e| e.to_string())?;
-            Ok(Layer {
-                radius,
-                nav,
-                planner: Arc::new(planner),
-                settled: true,
-            })
-        })
-        .collect()
-}
-
-fn xz_bounds(triangles: &[Triangle]) -> Option<(Vec2, Vec2)> {
-    let xz = triangles.iter().flatten().map(|v| Vec2::new(v.x, v.z));
-    let (min, max) = xz.fold((Vec2::INFINITY, Vec2::NEG_INFINITY), |(lo, hi), p| {
-        (lo.min(p), hi.max(p))
-    });
-    (max.cmpgt(min).all() && min.is_finite() && max.is_finite()).then_some((min, max))
 }
 
 /// Switches to a finished build or planner update.
@@ -561,15 +469,7 @@ fn describe(map: &mut RoamMap) {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn radius_classes_round_up_to_quarter_cells() {
-        assert_eq!(radius_class(0.0, 0.25), 0);
-        assert_eq!(radius_class(0.0625, 0.25), 1);
-        assert_eq!(radius_class(0.07, 0.25), 2);
-        assert_eq!(radius_class(0.3, 0.25), 5);
-        assert_eq!(radius_class(-1.0, 0.25), 0);
-    }
+    use crate::roam::layers::xz_bounds;
 
     #[test]
     fn indexed_and_plain_triangle_lists_are_read_in_world_space() {

@@ -13,6 +13,7 @@
 //! * [`hierarchy`] and [`route`]: the E-vs-R region tree, border nodes and queries;
 //! * [`smoothing`]: line-of-sight string pulling (the paper's "path nodes");
 //! * [`navgrid`]: world-space triangles → walkable grid, inflated by the agent radius;
+//! * [`layers`]: one grid and planner per agent radius class, patched when obstacles move;
 //! * [`table`]: next-hop tables, the answer of every query on small grids;
 //! * [`follow`]: walking a smoothed path.
 //!
@@ -40,15 +41,11 @@
 //!     .run();
 //! ```
 
-pub mod astar;
-pub mod follow;
-pub mod grid;
-pub mod hierarchy;
-pub mod movingai;
-pub mod navgrid;
-pub mod route;
-pub mod smoothing;
-pub mod table;
+pub(crate) mod core;
+
+pub use self::core::{
+    astar, follow, grid, hierarchy, layers, movingai, navgrid, route, smoothing, table,
+};
 
 mod agent;
 mod click;
@@ -56,8 +53,11 @@ mod debug;
 mod map;
 mod plugin;
 
-pub use agent::{Arrived, NoPath, PathFound, PathNotFound, PlanStats, Roam, RoamPath, RoamStats};
+use self::core::query;
+pub use self::core::query::NoPath;
+pub use agent::{Arrived, PathFound, PathNotFound, PlanStats, Roam, RoamPath, RoamStats};
 pub use click::{ClickToRoam, ground_click, roam_to_clicks};
 pub use debug::{RoamDebugSettings, rule_colour};
-pub use map::{Layer, MapStats, RoamGround, RoamMap, RoamObstacle};
+pub use layers::Layer;
+pub use map::{MapStats, RoamGround, RoamMap, RoamObstacle};
 pub use plugin::{RoamPlugin, RoamSettings, RoamSystems};

@@ -4,11 +4,20 @@ use bevy::gizmos::config::GizmoConfigStore;
 use bevy::picking::events::{Click, Pointer, Press};
 use bevy::prelude::*;
 
-use super::agent::{self, Roam, RoamStats};
+use super::agent::{self, Roam, RoamPath, RoamStats};
 use super::click::{self, ClickToRoam};
 use super::debug::{self, RoamDebugSettings};
 use super::hierarchy::HierarchyParams;
 use super::map::{self, RoamGround, RoamMap, RoamObstacle};
+
+// Kernel types held by the adapter's components and resources, reflected as opaque values
+// (core/ stays free of Bevy).
+bevy::reflect::impl_reflect_opaque!(
+    (in bevy_walkthrough::roam::hierarchy) crate::roam::hierarchy::HierarchyParams(Debug, Clone, PartialEq, Default)
+);
+bevy::reflect::impl_reflect_opaque!(
+    (in bevy_walkthrough::roam::hierarchy) crate::roam::hierarchy::PlanMode(Debug, Clone, PartialEq, Hash)
+);
 
 /// Roaming (paper III.G): a `Roam` entity walks to its target around every obstacle.
 ///
@@ -59,7 +68,8 @@ pub enum RoamSystems {
 /// let fine = RoamSettings { cell_size: 0.1, ..RoamSettings::default() };
 /// assert!(fine.cell_size < RoamSettings::default().cell_size);
 /// ```
-#[derive(Resource, Debug, Clone, PartialEq)]
+#[derive(Resource, Debug, Clone, PartialEq, Reflect)]
+#[reflect(Resource, Default, Debug, Clone, PartialEq)]
 pub struct RoamSettings {
     /// Side of a nav-grid cell, in world units.
     pub cell_size: f32,
@@ -107,6 +117,10 @@ impl Plugin for RoamPlugin {
             .register_type::<RoamObstacle>()
             .register_type::<ClickToRoam>()
             .register_type::<RoamDebugSettings>()
+            .register_type::<RoamSettings>()
+            .register_type::<RoamMap>()
+            .register_type::<RoamStats>()
+            .register_type::<RoamPath>()
             .configure_sets(
                 Update,
                 (

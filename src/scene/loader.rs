@@ -83,7 +83,7 @@ pub struct ThreeDs {
 /// Marks a spawned 3D Studio camera. Attach a `Camera3d` to look through it; Bevy's
 /// camera looks along −Z like this entity.
 #[derive(Component, Reflect, Debug, Clone, Copy, PartialEq)]
-#[reflect(Component)]
+#[reflect(Component, Debug, Clone, PartialEq)]
 pub struct ThreeDsCamera {
     /// Vertical field of view in radians (from the lens, assuming a 4:3 frame).
     pub vertical_fov: f32,
@@ -95,7 +95,7 @@ pub struct ThreeDsCamera {
 
 /// Plays this animation node as soon as the scene is spawned (from [`ThreeDsLoaderSettings::autoplay`]).
 #[derive(Component, Reflect, Debug, Clone, Copy, PartialEq, Eq)]
-#[reflect(Component)]
+#[reflect(Component, Debug, Clone, PartialEq)]
 pub struct ThreeDsAutoplay(pub AnimationNodeIndex);
 
 /// Why a `.3ds` file failed to load.

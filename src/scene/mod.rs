@@ -18,13 +18,15 @@
 //! }
 //! ```
 
+pub(crate) mod core;
+
+pub use self::core::{texture_lookup, three_ds};
+
 pub mod label;
 pub mod loader;
 pub mod materials;
 pub mod placement;
 mod plugin;
-pub mod texture_lookup;
-pub mod three_ds;
 mod world;
 
 pub use label::ThreeDsAssetLabel;

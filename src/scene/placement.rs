@@ -52,7 +52,7 @@ pub enum Anchor {
 /// assert_eq!(placement.translation, Vec3::new(5.0, 0.0, 3.0));
 /// ```
 #[derive(Component, Debug, Clone, Copy, PartialEq, Reflect)]
-#[reflect(Component)]
+#[reflect(Component, Debug, Clone, PartialEq)]
 pub struct Placement {
     /// Scale to a size.
     pub fit: Fit,
@@ -145,7 +145,7 @@ fn ratio(target: f32, size: f32) -> f32 {
 
 /// What a [`Placement`] did, once applied.
 #[derive(Component, Debug, Clone, Copy, PartialEq, Reflect)]
-#[reflect(Component)]
+#[reflect(Component, Debug, Clone, PartialEq)]
 pub struct Placed {
     /// Bounding box of the scene as spawned, in the entity's space.
     pub min: Vec3,

@@ -23,10 +23,12 @@ use bevy::prelude::*;
 use super::content::{self, Meadow, Placement};
 use super::images::LandscapeTextures;
 use super::mesh::TexturingError;
-use super::mesh_data::MeshData;
 use super::plugin::TexturingSettings;
 use super::terrain::Terrain;
 use super::textures::sun_direction;
+use super::wind;
+use crate::mesh::MeshData;
+use crate::roam::{RoamGround, RoamObstacle};
 use bevy::mesh::MeshBuilder;
 
 /// Spawns the Fig. 5 meadow as children of this entity (in its local space: a 40 m square
@@ -39,24 +41,32 @@ use bevy::mesh::MeshBuilder;
 /// }
 /// ```
 #[derive(Component, Debug, Clone, Copy, PartialEq, Reflect)]
-#[reflect(Component, Default)]
+#[reflect(Component, Default, Debug, Clone, PartialEq)]
 #[require(Transform, Visibility)]
 pub struct Landscape {
     /// Seed of the layout (where trees, flowers and grass stand, crown shapes).
     pub seed: u64,
     /// Also spawn a sun: a shadow-casting directional light from the sky's sun direction.
     pub sun: bool,
+    /// Mark the parts for roaming: the terrain [`RoamGround`], tree trunks, stones and the
+    /// water [`RoamObstacle`] (so roaming agents walk the meadow around them; harmless
+    /// without the `RoamPlugin`).
+    pub roam: bool,
 }
 
 impl Default for Landscape {
     fn default() -> Self {
-        Self { seed: 1, sun: true }
+        Self {
+            seed: 1,
+            sun: true,
+            roam: true,
+        }
     }
 }
 
 /// What a spawned landscape entity is.
 #[derive(Component, Debug, Clone, Copy, PartialEq, Eq, Hash, Reflect)]
-#[reflect(Component)]
+#[reflect(Component, Debug, Clone, PartialEq, Hash)]
 pub enum LandscapePart {
     /// The ground.
     Terrain,
@@ -81,7 +91,8 @@ pub enum LandscapePart {
 }
 
 /// The ground of a spawned landscape, for standing things on it (in the landscape's space).
-#[derive(Component, Debug, Clone, PartialEq)]
+#[derive(Component, Debug, Clone, PartialEq, Reflect)]
+#[reflect(Component, Debug, Clone, PartialEq)]
 pub struct LandscapeGround {
     /// Heightfield and parameters (its mesh is not kept).
     pub terrain: Terrain,
@@ -107,7 +118,7 @@ pub struct LandscapeSpawned {
 /// same cubemap (filtered on the GPU), so glossy surfaces, the water above all, reflect it.
 /// Brightness and intensity are in cd/m², as Bevy's.
 #[derive(Component, Debug, Clone, Copy, PartialEq, Reflect)]
-#[reflect(Component, Default)]
+#[reflect(Component, Default, Debug, Clone, PartialEq)]
 pub struct ProceduralSky {
     /// Skybox brightness.
     pub brightness: f32,
@@ -151,7 +162,7 @@ impl ProceduralSky {
 /// Scrolls the normal map of this entity's `StandardMaterial` at `velocity` texture repeats
 /// per second (the material's `uv_transform` is set from the elapsed time).
 #[derive(Component, Debug, Clone, Copy, PartialEq, Reflect)]
-#[reflect(Component, Default)]
+#[reflect(Component, Default, Debug, Clone, PartialEq)]
 pub struct Ripples {
     /// Texture repeats per second in u and v.
     pub velocity: Vec2,
@@ -167,7 +178,7 @@ impl Default for Ripples {
 
 /// The generated textures and the landscape's materials.
 #[derive(Resource, Debug, Clone, Reflect)]
-#[reflect(Resource)]
+#[reflect(Resource, Debug, Clone)]
 pub struct LandscapeMaterials {
     /// Every texture.
     pub textures: LandscapeTextures,
@@ -301,6 +312,7 @@ pub(super) fn spawn_landscapes(
             commands: &mut commands,
             meshes: &mut meshes,
             parent: entity,
+            roam: landscape.roam,
         };
         spawner.meadow(&meadow, &library, water);
         if landscape.sun {
@@ -321,6 +333,7 @@ struct Spawner<'a, 'w, 's> {
     commands: &'a mut Commands<'w, 's>,
     meshes: &'a mut Assets<Mesh>,
     parent: Entity,
+    roam: bool,
 }
 
 impl Spawner<'_, '_, '_> {
@@ -331,15 +344,25 @@ impl Spawner<'_, '_, '_> {
         material: Handle<StandardMaterial>,
         transform: Transform,
     ) -> Entity {
-        self.commands
-            .spawn((
-                part,
-                Mesh3d(mesh),
-                MeshMaterial3d(material),
-                transform,
-                ChildOf(self.parent),
-            ))
-            .id()
+        let mut entity = self.commands.spawn((
+            part,
+            Mesh3d(mesh),
+            MeshMaterial3d(material),
+            transform,
+            ChildOf(self.parent),
+        ));
+        if self.roam {
+            match part {
+                LandscapePart::Terrain => {
+                    entity.insert(RoamGround);
+                }
+                LandscapePart::Trunk | LandscapePart::Stone | LandscapePart::Water => {
+                    entity.insert(RoamObstacle);
+                }
+                _ => {}
+            }
+        }
+        entity.id()
     }
 
     fn many(
@@ -504,7 +527,7 @@ pub const GUST_TIP: f32 = 0.12;
 /// assert!(w.iter().all(|w| w.abs() <= 1.0) && w != Wind::default().weights(1.9));
 /// ```
 #[derive(Component, Debug, Clone, Copy, PartialEq, Reflect)]
-#[reflect(Component, Default)]
+#[reflect(Component, Default, Debug, Clone, PartialEq)]
 pub struct Wind {
     /// Fraction of a full gust at the peaks (0 = calm).
     pub strength: f32,
@@ -524,34 +547,20 @@ impl Default for Wind {
     }
 }
 
-/// How fast gusts roll across the meadow along x, metres per second.
-pub const GUST_SPEED: f32 = 4.0;
-
 impl Wind {
     /// This wind as it arrives at `at` (metres, in the landscape's space): delayed by the
-    /// time a gust takes to roll there along x at [`GUST_SPEED`].
+    /// time a gust takes to roll there along x at [`GUST_SPEED`](wind::GUST_SPEED).
     pub fn arriving_at(self, at: Vec3) -> Self {
         Self {
-            delay: at.x / GUST_SPEED,
+            delay: wind::gust_delay(at.x),
             ..self
         }
     }
 
     /// The morph weights of [`content::grass_sway`](super::content::grass_sway)'s targets at
-    /// time `t` seconds: a steady lean along x plus a wave `0.6 sin φ`, and a slower wave
-    /// `0.5 cos(φ / 1.6)` along z (`φ` the phase at `t`), given as the two quadrature parts of
-    /// each wave so that every vertex can lag by where it stands.
+    /// time `t` seconds ([`wind::sway_weights`]).
     pub fn weights(&self, t: f32) -> [f32; content::SWAY_TARGETS] {
-        let phase = std::f32::consts::TAU * (t - self.delay) / self.period.max(0.1);
-        let slow = phase / 1.6;
-        let (x, z) = (0.6 * self.strength, 0.5 * self.strength);
-        [
-            0.4 * self.strength,
-            x * phase.sin(),
-            x * phase.cos(),
-            z * slow.cos(),
-            z * slow.sin(),
-        ]
+        wind::sway_weights(self.strength, self.period, self.delay, t)
     }
 }
 
@@ -576,7 +585,7 @@ pub(super) fn blow_wind(time: Res<Time>, mut swaying: Query<(&Wind, &mut MeshMor
 /// The morph targets of [`content::grass_sway`](super::content::grass_sway), target after
 /// target as Bevy lays them out.
 fn sway_targets(grass: &MeshData) -> Vec<MorphAttributes> {
-    let wavelength = GUST_SPEED * Wind::default().period;
+    let wavelength = wind::GUST_SPEED * Wind::default().period;
     content::grass_sway(grass, GUST_TIP, wavelength)
         .into_iter()
         .flatten()

@@ -1,38 +1,37 @@
 //! Bevy adapters for the texturing kernels: meshes out of [`MeshData`] and lathes, and texture
 //! coordinates for any Bevy `Mesh` (paper III.C).
 //!
-//! * [`MeshData`] implements `MeshBuilder`, so every kernel's output goes straight into
-//!   `Assets<Mesh>`: `meshes.add(content::vase(0.7)?)`.
+//! * Every kernel returns a [`MeshData`], which is a `MeshBuilder` (see [`crate::mesh`]), so
+//!   its output goes straight into `Assets<Mesh>`: `meshes.add(content::vase(0.7)?)`.
 //! * [`LatheMeshBuilder`]: a contour in, a textured, curvature-adapted surface of revolution
 //!   out (eq. 3–4), configured like Bevy's own primitive builders.
 //! * [`with_box_uvs`], [`with_patch_uvs`] (eq. 5) and [`set_projective_uvs`] (eq. 6–9) give an
 //!   existing mesh texture coordinates. Projections split vertices where patches meet; every
 //!   other attribute is carried over, and tangents, if the mesh had them, are regenerated.
-//! * [`mesh_data`] reads a triangle-list `Mesh` back into [`MeshData`].
 
-use bevy::asset::RenderAssetUsages;
-use bevy::mesh::{Indices, MeshAccessError, MeshBuilder, PrimitiveTopology, VertexAttributeValues};
+use bevy::mesh::{MeshAccessError, MeshBuilder, PrimitiveTopology, VertexAttributeValues};
 use bevy::prelude::*;
 use thiserror::Error;
 
 use super::bspline::{BSpline, BSplineError};
 use super::content::ContentError;
 use super::lathe::{Lathe, LatheError, LatheSettings, Rows, lathe};
-use super::mesh_data::MeshData;
 use super::projection::{
     Grouping, PlanarMapping, ProjectionError, UvMesh, box_mapping, group_patches, project_patches,
 };
 use super::projective_uv::{ProjectiveError, ProjectiveH};
 use super::textures::TextureError;
+use crate::mesh::MeshData;
 
 /// Why a texturing adapter failed.
 /// ```
 /// use bevy::prelude::*;
 /// use bevy::mesh::PrimitiveTopology;
 /// use bevy::asset::RenderAssetUsages;
-/// use bevy_walkthrough::texturing::{mesh_data, TexturingError};
+/// use bevy_walkthrough::texturing::{projection::PlanarMapping, with_box_uvs, TexturingError};
 /// let lines = Mesh::new(PrimitiveTopology::LineList, RenderAssetUsages::default());
-/// assert!(matches!(mesh_data(&lines), Err(TexturingError::NotTriangleList)));
+/// let mapping = PlanarMapping { texture_size: Vec2::ONE, offset: Vec2::ZERO };
+/// assert!(matches!(with_box_uvs(&lines, &mapping), Err(TexturingError::NotTriangleList)));
 /// ```
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum TexturingError {
@@ -72,44 +71,6 @@ impl From<MeshAccessError> for TexturingError {
             MeshAccessError::NotFound => Self::MissingAttribute("requested"),
         }
     }
-}
-
-/// Triangle-list meshes from the kernels: positions, normals, `UV_0`, tangents, and vertex
-/// colours when present. An attribute whose length does not match the positions is left
-/// out (kernel output always matches, see [`MeshData::is_consistent`]).
-/// ```
-/// use bevy::prelude::*;
-/// use bevy_walkthrough::texturing::content::vase;
-/// let mesh = Mesh::from(vase(0.6).unwrap());
-/// assert!(mesh.contains_attribute(Mesh::ATTRIBUTE_TANGENT));
-/// ```
-impl MeshBuilder for MeshData {
-    fn build(&self) -> Mesh {
-        let n = self.positions.len();
-        let mut mesh = Mesh::new(
-            PrimitiveTopology::TriangleList,
-            RenderAssetUsages::default(),
-        )
-        .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, to_arrays(&self.positions))
-        .with_inserted_indices(Indices::U32(self.indices.clone()));
-        if self.normals.len() == n {
-            mesh.insert_attribute(Mesh::ATTRIBUTE_NORMAL, to_arrays(&self.normals));
-        }
-        if self.uvs.len() == n {
-            mesh.insert_attribute(Mesh::ATTRIBUTE_UV_0, to_arrays(&self.uvs));
-        }
-        if self.tangents.len() == n {
-            mesh.insert_attribute(Mesh::ATTRIBUTE_TANGENT, to_arrays(&self.tangents));
-        }
-        if self.colors.len() == n {
-            mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, to_arrays(&self.colors));
-        }
-        mesh
-    }
-}
-
-fn to_arrays<T: Copy + Into<[f32; N]>, const N: usize>(v: &[T]) -> Vec<[f32; N]> {
-    v.iter().map(|x| (*x).into()).collect()
 }
 
 /// A surface of revolution as a Bevy `MeshBuilder`: a B-spline contour through the given
@@ -211,53 +172,6 @@ impl MeshBuilder for LatheMeshBuilder {
             MeshData::default().build()
         })
     }
-}
-
-/// Reads a triangle-list mesh into [`MeshData`]. Positions are required; missing normals,
-/// UVs and tangents read as zeros, missing colours as none; a mesh without indices reads as
-/// `0, 1, 2, …`.
-/// ```
-/// use bevy::prelude::*;
-/// use bevy_walkthrough::texturing::mesh_data;
-/// let data = mesh_data(&Cuboid::default().mesh().build()).unwrap();
-/// assert_eq!((data.vertex_count(), data.triangle_count()), (24, 12));
-/// ```
-pub fn mesh_data(mesh: &Mesh) -> Result<MeshData, TexturingError> {
-    let (positions, indices) = positions_and_indices(mesh)?;
-    let n = positions.len();
-    let read = |id, what| -> Result<Option<Vec<Vec4>>, TexturingError> {
-        Ok(match mesh.try_attribute_option(id)? {
-            None => None,
-            Some(v) => Some(floats(v).ok_or(TexturingError::MissingAttribute(what))?),
-        })
-    };
-    let zeros = || vec![Vec4::ZERO; n];
-    let normals = read(Mesh::ATTRIBUTE_NORMAL, "normal")?.unwrap_or_else(zeros);
-    let uvs = read(Mesh::ATTRIBUTE_UV_0, "UV_0")?.unwrap_or_else(zeros);
-    let tangents = read(Mesh::ATTRIBUTE_TANGENT, "tangent")?.unwrap_or_else(zeros);
-    let colors = read(Mesh::ATTRIBUTE_COLOR, "colour")?.unwrap_or_default();
-    Ok(MeshData {
-        positions,
-        normals: normals.iter().map(|v| v.truncate()).collect(),
-        uvs: uvs.iter().map(|v| v.truncate().truncate()).collect(),
-        tangents,
-        colors,
-        indices,
-    })
-}
-
-/// A float attribute widened to `Vec4` (missing components zero).
-fn floats(values: &VertexAttributeValues) -> Option<Vec<Vec4>> {
-    Some(match values {
-        VertexAttributeValues::Float32x2(v) => {
-            v.iter().map(|a| Vec4::new(a[0], a[1], 0.0, 0.0)).collect()
-        }
-        VertexAttributeValues::Float32x3(v) => {
-            v.iter().map(|a| Vec3::from(*a).extend(0.0)).collect()
-        }
-        VertexAttributeValues::Float32x4(v) => v.iter().map(|a| Vec4::from(*a)).collect(),
-        _ => return None,
-    })
 }
 
 fn positions_and_indices(mesh: &Mesh) -> Result<(Vec<Vec3>, Vec<u32>), TexturingError> {

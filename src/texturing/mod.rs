@@ -7,13 +7,13 @@
 //! * [`projection`]: planar projection per patch onto the plane nearest its general direction
 //!   (eq. 5), and box mapping.
 //! * [`projective_uv`]: the projection matrix H fitted from feature points (eq. 6–9).
-//! * [`mesh_data`], [`content`], [`terrain`], [`textures`]: plain meshes, the scene pieces
-//!   (trees, flowers, vases, pillars, grass, terrain, pond) and their generated textures.
+//! * [`content`], [`terrain`], [`textures`]: the scene pieces (trees, flowers, vases, pillars,
+//!   grass, terrain, pond) as [`MeshData`](crate::mesh::MeshData), and their generated
+//!   textures.
 //!
 //! Bevy adapters:
-//! * [`mesh`]: [`MeshData`](mesh_data::MeshData) is a `MeshBuilder`; [`LatheMeshBuilder`];
-//!   UV helpers for any `Mesh` ([`with_box_uvs`], [`with_patch_uvs`],
-//!   [`set_projective_uvs`]).
+//! * [`mesh`] holds [`LatheMeshBuilder`] and UV helpers for any `Mesh` ([`with_box_uvs`],
+//!   [`with_patch_uvs`], [`set_projective_uvs`]).
 //! * [`images`]: generated textures as mipmapped, repeating `Image`s, the sky as a cubemap.
 //! * [`landscape`]: the [`Landscape`] component spawns the whole Fig. 5 meadow with
 //!   materials; [`ProceduralSky`] gives a camera the sky as skybox and environment light, so
@@ -36,25 +36,22 @@
 //! App::new().add_plugins((DefaultPlugins, TexturingPlugin)).add_systems(Startup, setup).run();
 //! ```
 
-pub mod bspline;
-pub mod content;
+pub(crate) mod core;
+
+pub use self::core::{bspline, content, lathe, projection, projective_uv, terrain, textures, wind};
+
 pub mod images;
 pub mod landscape;
-pub mod lathe;
 pub mod mesh;
-pub mod mesh_data;
 mod plugin;
-pub mod projection;
-pub mod projective_uv;
-pub mod terrain;
-pub mod textures;
 
 pub use images::{LandscapeTextures, sky_cubemap_image, texture_image};
 pub use landscape::{
-    GUST_SPEED, GUST_TIP, Landscape, LandscapeGround, LandscapeMaterials, LandscapePart,
-    LandscapeSpawned, ProceduralSky, Ripples, Wind,
+    GUST_TIP, Landscape, LandscapeGround, LandscapeMaterials, LandscapePart, LandscapeSpawned,
+    ProceduralSky, Ripples, Wind,
 };
 pub use mesh::{
-    LatheMeshBuilder, TexturingError, mesh_data, set_projective_uvs, with_box_uvs, with_patch_uvs,
+    LatheMeshBuilder, TexturingError, set_projective_uvs, with_box_uvs, with_patch_uvs,
 };
 pub use plugin::{TexturingPlugin, TexturingSettings, TexturingSystems};
+pub use wind::GUST_SPEED;

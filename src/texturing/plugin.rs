@@ -4,8 +4,15 @@
 use bevy::prelude::*;
 
 use super::landscape::{
-    self, Landscape, LandscapeMaterials, LandscapePart, ProceduralSky, Ripples, Wind,
+    self, Landscape, LandscapeGround, LandscapeMaterials, LandscapePart, ProceduralSky, Ripples,
+    Wind,
 };
+
+// The kernel's heightfield (held by `LandscapeGround`), reflected as an opaque value (core/
+// stays free of Bevy).
+bevy::reflect::impl_reflect_opaque!(
+    (in bevy_walkthrough::texturing::terrain) crate::texturing::terrain::Terrain(Debug, Clone, PartialEq)
+);
 
 /// The paper's III.C texture mapping in a Bevy app: the procedural landscape of Fig. 5, its
 /// sky and water. The mesh and UV helpers ([`LatheMeshBuilder`](super::LatheMeshBuilder),
@@ -34,7 +41,7 @@ pub struct TexturingPlugin;
 /// assert_eq!(small.sky_size, 256);
 /// ```
 #[derive(Resource, Debug, Clone, Copy, PartialEq, Reflect)]
-#[reflect(Resource, Default)]
+#[reflect(Resource, Default, Debug, Clone, PartialEq)]
 pub struct TexturingSettings {
     /// Side of the colour and normal textures (a power of two in 8..=2048).
     pub texture_size: u32,
@@ -74,6 +81,7 @@ impl Plugin for TexturingPlugin {
             .register_type::<Ripples>()
             .register_type::<Wind>()
             .register_type::<LandscapeMaterials>()
+            .register_type::<LandscapeGround>()
             .configure_sets(
                 Update,
                 TexturingSystems::Spawn.before(TexturingSystems::Animate),

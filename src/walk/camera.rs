@@ -53,7 +53,7 @@ pub enum View {
 ///     .run();
 /// ```
 #[derive(Component, Debug, Clone, Reflect)]
-#[reflect(Component)]
+#[reflect(Component, Default, Debug, Clone)]
 #[require(Transform)]
 pub struct WalkCamera {
     /// The view shown.
@@ -87,7 +87,7 @@ impl Default for WalkCamera {
 
 /// Keys and sensitivities of the walkthrough camera.
 #[derive(Resource, Debug, Clone, Reflect)]
-#[reflect(Resource)]
+#[reflect(Resource, Default, Debug, Clone)]
 pub struct WalkSettings {
     /// Walk forward.
     pub forward: KeyCode,

@@ -265,8 +265,8 @@ fn every_corpus_mesh_simplifies_to_a_valid_mesh() {
                 "{name}: new degenerate triangles"
             );
             assert_eq!(
-                out.mesh.uv0.len(),
-                if mesh.uv0.is_empty() {
+                out.mesh.uvs.len(),
+                if mesh.uvs.is_empty() {
                     0
                 } else {
                     out.mesh.positions.len()
@@ -292,7 +292,7 @@ fn off_reader_rejects_the_bogus_count_without_allocating() {
 #[ignore = "needs ../shared/corpus"]
 fn spot_keeps_its_uvs_and_chains_nest() {
     let mesh = load("spot.obj");
-    assert!(!mesh.uv0.is_empty());
+    assert!(!mesh.uvs.is_empty());
     let options = ChainOptions {
         levels: 4,
         measure: Some(SampleOptions {
@@ -305,7 +305,7 @@ fn spot_keeps_its_uvs_and_chains_nest() {
     assert_eq!(chain.levels.len(), 5);
     let mut last = 0.0;
     for level in &chain.levels[1..] {
-        assert_eq!(level.mesh.uv0.len(), level.mesh.positions.len());
+        assert_eq!(level.mesh.uvs.len(), level.mesh.positions.len());
         let h = level.measured.unwrap().surface.relative_hausdorff();
         assert!(
             h >= last * 0.8 && h < 0.1,

@@ -116,6 +116,107 @@ fn every_plugin_runs_alone_and_with_the_others() {
 }
 
 #[test]
+fn the_plugins_register_their_components_and_resources_for_reflection() {
+    use bevy::ecs::reflect::{AppTypeRegistry, ReflectComponent, ReflectResource};
+    use std::any::TypeId;
+    // Test builds register every `Reflect` type on their own (the dev feature
+    // `reflect_auto_register`): start the crate's plugins from a fresh registry so that only
+    // their `register_type` calls (and what those register along) count.
+    let app = app_with(|app: &mut App| {
+        app.insert_resource(AppTypeRegistry::default());
+        app.add_plugins(WalkthroughPlugins);
+        #[cfg(feature = "panel")]
+        app.add_plugins(PanelPlugin);
+    });
+    macro_rules! types {
+        ($($t:ty),* $(,)?) => { vec![$((TypeId::of::<$t>(), stringify!($t))),*] };
+    }
+    use bevy_walkthrough::{lod, rig, roam, scene, texturing, walk};
+    #[derive(Component, Reflect)]
+    #[reflect(Component)]
+    struct Unregistered;
+    let components = types![
+        Unregistered,
+        scene::ThreeDsCamera,
+        scene::ThreeDsAutoplay,
+        scene::Placement,
+        scene::Placed,
+        rig::Rig,
+        rig::RigJoint,
+        rig::BoneProxy,
+        rig::PrototypeCharacter,
+        rig::PrototypeParts,
+        rig::GltfRig,
+        rig::CharacterMotions,
+        rig::AutoplayMotion,
+        rig::PoseEditing,
+        rig::PoseReport,
+        lod::AutoLod,
+        lod::NoAutoLod,
+        lod::LodGroup,
+        lod::LodMember,
+        lod::LodFailed,
+        roam::Roam,
+        roam::RoamPath,
+        roam::RoamGround,
+        roam::RoamObstacle,
+        roam::ClickToRoam,
+        texturing::Landscape,
+        texturing::LandscapePart,
+        texturing::LandscapeGround,
+        texturing::ProceduralSky,
+        texturing::Ripples,
+        texturing::Wind,
+        walk::WalkCamera,
+    ];
+    #[allow(unused_mut)]
+    let mut resources = types![
+        rig::MotionLibrary,
+        rig::PoseEditor,
+        rig::PlausibilityConfig,
+        rig::ProxyMaterials,
+        lod::LodView,
+        lod::LodStats,
+        roam::RoamSettings,
+        roam::RoamMap,
+        roam::RoamStats,
+        roam::RoamDebugSettings,
+        texturing::TexturingSettings,
+        texturing::LandscapeMaterials,
+        walk::WalkSettings,
+    ];
+    #[cfg(feature = "panel")]
+    {
+        use bevy_walkthrough::panel;
+        resources.extend(types![
+            panel::PanelSettings,
+            panel::FrameTimes,
+            panel::HelpSettings,
+            panel::PoseShortcuts,
+            panel::pose::PosePanelState,
+            panel::motion::MotionPanelState,
+        ]);
+    }
+    let registry = app.world().resource::<AppTypeRegistry>().read();
+    let mut missing = Vec::new();
+    for (id, name) in components {
+        if registry.get(id).is_none() {
+            missing.push(format!("{name} is not registered"));
+        } else if registry.get_type_data::<ReflectComponent>(id).is_none() {
+            missing.push(format!("{name} has no ReflectComponent"));
+        }
+    }
+    for (id, name) in resources {
+        if registry.get(id).is_none() {
+            missing.push(format!("{name} is not registered"));
+        } else if registry.get_type_data::<ReflectResource>(id).is_none() {
+            missing.push(format!("{name} has no ReflectResource"));
+        }
+    }
+    assert!(missing.is_empty(), "{}", missing.join("\n"));
+}
+
+#[test]
 fn the_rig_plugin_alone_rigs_the_prototype_and_plays_from_the_library() {
     let mut app = app_with(RigPlugin::default());
     let started = std::time::Instant::now();

@@ -10,6 +10,7 @@ use bevy::mesh::morph::MeshMorphWeights;
 use bevy::mesh::{Indices, MeshPlugin, VertexAttributeValues};
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
+use bevy_walkthrough::mesh::mesh_data;
 use bevy_walkthrough::texturing::content::{
     self, FlowerParams, SWAY_TARGETS, TreeKind, TreeParams, flower, grass_tuft, pillar, tree, vase,
 };
@@ -18,7 +19,7 @@ use bevy_walkthrough::texturing::projective_uv::{FeaturePoint, ProjectiveH, fit_
 use bevy_walkthrough::texturing::terrain::{TerrainParams, pond, terrain};
 use bevy_walkthrough::texturing::{
     GUST_TIP, Landscape, LandscapeGround, LandscapeMaterials, LandscapePart, LandscapeSpawned,
-    LatheMeshBuilder, ProceduralSky, Ripples, TexturingPlugin, TexturingSettings, Wind, mesh_data,
+    LatheMeshBuilder, ProceduralSky, Ripples, TexturingPlugin, TexturingSettings, Wind,
     set_projective_uvs, with_box_uvs, with_patch_uvs,
 };
 use glam::{DVec2, DVec3};
@@ -117,7 +118,7 @@ fn kernel_meshes_are_valid_bevy_meshes() {
         assert!(mesh.contains_attribute(Mesh::ATTRIBUTE_UV_0), "{name}");
         assert!(mesh.contains_attribute(Mesh::ATTRIBUTE_TANGENT), "{name}");
         // Reading back gives the kernel's data.
-        assert!(mesh_data(mesh).unwrap().is_consistent(), "{name}");
+        assert!(mesh_data(mesh).unwrap().is_surface(), "{name}");
     }
     assert_eq!(mesh_data(&pieces[0].1).unwrap(), fir.trunk);
     // Flowers and grass carry their colours; the rest are textured.
@@ -329,6 +330,36 @@ fn landscape_app() -> App {
 struct Spawned(Vec<Entity>);
 
 #[test]
+fn a_landscape_marks_its_ground_and_obstacles_for_roaming_unless_told_not_to() {
+    use bevy_walkthrough::roam::{RoamGround, RoamObstacle};
+    let mut app = landscape_app();
+    let marked = app.world_mut().spawn(Landscape::default()).id();
+    let plain = app
+        .world_mut()
+        .spawn(Landscape {
+            roam: false,
+            ..default()
+        })
+        .id();
+    app.update();
+    let world = app.world_mut();
+    let mut parts = world.query::<(&LandscapePart, &ChildOf, Has<RoamGround>, Has<RoamObstacle>)>();
+    let mut seen = 0;
+    for (part, parent, ground, obstacle) in parts.iter(world) {
+        let marks = parent.parent() == marked;
+        let blocks = matches!(
+            part,
+            LandscapePart::Trunk | LandscapePart::Stone | LandscapePart::Water
+        );
+        assert_eq!(ground, marks && *part == LandscapePart::Terrain, "{part:?}");
+        assert_eq!(obstacle, marks && blocks, "{part:?}");
+        assert!(parent.parent() == marked || parent.parent() == plain);
+        seen += usize::from(ground || obstacle);
+    }
+    assert!(seen > 5, "terrain, trunks, stones and water: {seen}");
+}
+
+#[test]
 fn a_landscape_spawns_every_fig5_piece_with_materials() {
     let mut app = landscape_app();
     app.init_resource::<Spawned>();
@@ -336,7 +367,7 @@ fn a_landscape_spawns_every_fig5_piece_with_materials() {
         spawned.0.push(e.entity);
     });
     let seed = 4;
-    let root = app.world_mut().spawn(Landscape { seed, sun: true }).id();
+    let root = app.world_mut().spawn(Landscape { seed, ..default() }).id();
     let camera = app.world_mut().spawn(ProceduralSky::default()).id();
     app.update();
     assert_eq!(app.world().resource::<Spawned>().0, vec![root]);
@@ -483,6 +514,7 @@ fn textures_are_made_once_for_many_landscapes() {
     app.world_mut().spawn(Landscape {
         seed: 2,
         sun: false,
+        ..default()
     });
     app.update();
     assert_eq!(app.world().resource::<Assets<Image>>().len(), images);

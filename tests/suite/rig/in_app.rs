@@ -15,9 +15,9 @@ use bevy_walkthrough::rig::pose_edit::Eq10;
 use bevy_walkthrough::rig::prototype::{self, Proportions};
 use bevy_walkthrough::rig::skeleton::{PoseClip, Skeleton};
 use bevy_walkthrough::rig::{
-    BoneMapSpec, BoneProxy, BvhMotion, BvhSource, CharacterMotions, GltfRig, MotionLibrary,
-    PlayMotion, PoseCommand, PoseEdited, PoseEditing, PoseEditor, PoseReport, PrototypeCharacter,
-    ProxyMaterials, Rig, RigPlugin, RigSkeleton, SelectedJoint,
+    AutoplayMotion, BoneMapSpec, BoneProxy, BvhMotion, BvhSource, CharacterMotions, GltfRig,
+    MotionLibrary, PlayMotion, PoseCommand, PoseEdited, PoseEditing, PoseEditor, PoseReport,
+    PrototypeCharacter, ProxyMaterials, Rig, RigPlugin, RigSkeleton, SelectedJoint,
 };
 
 use bevy::picking::pointer::{PointerAction, PointerButton};
@@ -147,6 +147,58 @@ fn play(app: &mut App, character: Entity, clip: &str) {
         transition: Duration::ZERO,
         repeat: true,
     });
+}
+
+#[test]
+fn autoplay_starts_a_clip_the_frame_it_is_ready_and_bone_proxies_opt_out_of_lod() {
+    let dir = temp_dir("rig_autoplay");
+    write_knee_bvh(&dir);
+    let mut app = rig_app(&dir);
+    let handle: Handle<BvhMotion> = app.world().resource::<AssetServer>().load("knee.bvh");
+    let character = app
+        .world_mut()
+        .spawn((
+            PrototypeCharacter::default(),
+            AutoplayMotion::looped("knee"),
+            bevy_walkthrough::lod::AutoLod::default(),
+        ))
+        .id();
+    // The clip is not in the library yet: the character waits, the component stays.
+    for _ in 0..5 {
+        app.update();
+    }
+    assert!(app.world().get::<AutoplayMotion>(character).is_some());
+    app.world_mut()
+        .resource_mut::<MotionLibrary>()
+        .load("knee", handle);
+    run_until(&mut app, 2000, |w| {
+        w.get::<AutoplayMotion>(character).is_none()
+    });
+    for _ in 0..10 {
+        app.update();
+    }
+    let rig = app.world().get::<Rig>(character).unwrap().clone();
+    let motions = app.world().get::<CharacterMotions>(rig.player).unwrap();
+    let node = motions.get("knee").unwrap().node;
+    let player = app.world().get::<AnimationPlayer>(rig.player).unwrap();
+    let active = player.animation(node).expect("the clip plays");
+    assert!(
+        active.seek_time() > 0.05,
+        "the clip advances: {}",
+        active.seek_time()
+    );
+    // Proxies carry the opt-out, so a character's AutoLod never reaches them.
+    let world = app.world_mut();
+    let mut proxies = world.query_filtered::<Entity, With<BoneProxy>>();
+    let proxies: Vec<Entity> = proxies.iter(world).collect();
+    assert!(!proxies.is_empty());
+    for proxy in proxies {
+        assert!(
+            world
+                .get::<bevy_walkthrough::lod::NoAutoLod>(proxy)
+                .is_some()
+        );
+    }
 }
 
 #[test]

@@ -1,0 +1,3 @@
+//! The pure kernel of `walk`: plain Rust and glam, no Bevy (the architecture test checks).
+
+pub mod steer;
