@@ -10,7 +10,8 @@
 //! ```
 //!
 //! Mouse: hover a limb to light it, left-drag it to turn its joint (the animation pauses and
-//! stays paused), right-drag to orbit, wheel to zoom. Keys (the panel's): Space pauses /
+//! stays paused), right-drag to orbit, wheel to zoom, WASD to pan (the walkthrough camera in
+//! its orbit view; Tab walks instead). Keys (the panel's): Space pauses /
 //! resumes, Ctrl+Z / Ctrl+Y undo / redo. `--demo` scripts a drag of the left forearm through
 //! window events (cursor and button messages into Bevy's input) and prints what it did as
 //! JSON; `--screenshot` saves the window after `--frames` frames (default 200) and exits;
@@ -25,7 +26,7 @@ use std::f32::consts::PI;
 use std::path::PathBuf;
 
 use bevy::input::ButtonState;
-use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll, MouseButtonInput};
+use bevy::input::mouse::MouseButtonInput;
 use bevy::prelude::*;
 use bevy::render::view::screenshot::{Screenshot, save_to_disk};
 use bevy::window::{CursorMoved, PrimaryWindow, WindowEvent};
@@ -35,7 +36,8 @@ use bevy_walkthrough::rig::bvh;
 use bevy_walkthrough::rig::prototype::{self, Proportions};
 use bevy_walkthrough::rig::skeleton::{PoseClip, Skeleton};
 use bevy_walkthrough::rig::{BvhSource, CharacterMotions};
-use bevy_walkthrough::walk::pointer_free;
+use bevy_walkthrough::walk::WalkSystems;
+use bevy_walkthrough::walk::steer::{Look, Orbit};
 
 #[path = "support/input_report.rs"]
 mod input_report;
@@ -90,16 +92,16 @@ fn main() {
             ..default()
         }),
         RigPlugin::default(),
+        WalkPlugin,
         PanelPlugin,
     ))
     .insert_resource(args)
-    .init_resource::<Orbit>()
     .add_systems(Startup, (setup, load_clips))
     .add_systems(
         Update,
         (
             start_playing,
-            orbit_camera.run_if(pointer_free),
+            follow_hero.before(WalkSystems::Steer),
             demo_script,
             screenshot_and_exit,
         ),
@@ -117,26 +119,6 @@ struct Hero(Entity);
 
 #[derive(Component)]
 struct MainCamera;
-
-/// Orbit camera state.
-#[derive(Resource)]
-struct Orbit {
-    yaw: f32,
-    pitch: f32,
-    distance: f32,
-    target: Vec3,
-}
-
-impl Default for Orbit {
-    fn default() -> Self {
-        Self {
-            yaw: 0.5,
-            pitch: 0.18,
-            distance: 4.2,
-            target: Vec3::new(0.0, 0.95, 0.0),
-        }
-    }
-}
 
 fn setup(
     mut commands: Commands,
@@ -157,7 +139,24 @@ fn setup(
             ..default()
         })),
     ));
-    commands.spawn((Camera3d::default(), MainCamera, Transform::default()));
+    // The walkthrough camera in its orbit view: right-drag turns, the wheel zooms, WASD pans.
+    let orbit = Orbit {
+        focus: Vec3::new(0.0, 0.95, 0.0),
+        look: Look {
+            yaw: 0.5,
+            pitch: -0.18,
+        },
+        distance: 4.2,
+    };
+    commands.spawn((
+        Camera3d::default(),
+        MainCamera,
+        WalkCamera {
+            view: View::Orbit,
+            orbit,
+            ..default()
+        },
+    ));
     commands.spawn((
         DirectionalLight {
             illuminance: 9000.0,
@@ -247,42 +246,26 @@ fn start_playing(
     }
 }
 
-/// Right-drag orbits, the wheel zooms; the target follows the character's hips.
-#[allow(clippy::too_many_arguments)]
-fn orbit_camera(
-    mut orbit: ResMut<Orbit>,
-    editor: Res<PoseEditor>,
-    buttons: Res<ButtonInput<MouseButton>>,
-    motion: Res<AccumulatedMouseMotion>,
-    scroll: Res<AccumulatedMouseScroll>,
+/// The orbit camera's focus follows the character's hips (at a fixed height).
+fn follow_hero(
     hero: Res<Hero>,
     rigs: Query<&Rig>,
     globals: Query<&GlobalTransform>,
-    mut cameras: Query<&mut Transform, With<MainCamera>>,
+    mut cameras: Query<&mut WalkCamera, With<MainCamera>>,
     time: Res<Time>,
 ) {
-    if buttons.pressed(MouseButton::Right) && editor.drag.is_none() {
-        orbit.yaw -= motion.delta.x * 0.006;
-        orbit.pitch = (orbit.pitch + motion.delta.y * 0.004).clamp(-0.2, 1.3);
-    }
-    orbit.distance = (orbit.distance * (1.0 - 0.1 * scroll.delta.y)).clamp(1.0, 20.0);
-    if let Some(hips) = rigs
+    let Some(hips) = rigs
         .get(hero.0)
         .ok()
         .and_then(|r| r.joints.first())
         .and_then(|&e| globals.get(e).ok())
-    {
-        let wanted = Vec3::new(hips.translation().x, 0.95, hips.translation().z);
-        let k = 1.0 - (-3.0 * time.delta_secs()).exp();
-        orbit.target = orbit.target.lerp(wanted, k);
-    }
-    let offset = Vec3::new(
-        orbit.yaw.sin() * orbit.pitch.cos(),
-        orbit.pitch.sin(),
-        orbit.yaw.cos() * orbit.pitch.cos(),
-    ) * orbit.distance;
-    for mut t in &mut cameras {
-        *t = Transform::from_translation(orbit.target + offset).looking_at(orbit.target, Vec3::Y);
+    else {
+        return;
+    };
+    let wanted = Vec3::new(hips.translation().x, 0.95, hips.translation().z);
+    let k = 1.0 - (-3.0 * time.delta_secs()).exp();
+    for mut camera in &mut cameras {
+        camera.orbit.focus = camera.orbit.focus.lerp(wanted, k);
     }
 }
 

@@ -35,7 +35,8 @@ use crate::mesh::{MeshData, bevy_mesh, mesh_data};
 
 // The kernel's chain settings, reflected as an opaque value (core/ stays free of Bevy).
 bevy::reflect::impl_reflect_opaque!(
-    (in bevy_walkthrough::lod::chain) crate::lod::chain::ChainOptions(Debug, Clone, PartialEq, Default)
+    (in bevy_walkthrough::lod::chain)
+    crate::lod::chain::ChainOptions(Debug, Clone, PartialEq, Default)
 );
 
 /// Generates LODs for this mesh entity, or for every mesh below this scene root.

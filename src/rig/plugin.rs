@@ -25,40 +25,52 @@ use super::spawn::{GltfRig, PrototypeCharacter, PrototypeParts, build_prototypes
 // Kernel types held by the rig's components and resources, reflected as opaque values
 // (core/ stays free of Bevy).
 bevy::reflect::impl_reflect_opaque!(
-    (in bevy_walkthrough::rig::skeleton) crate::rig::skeleton::Skeleton(Debug, Clone, PartialEq)
+    (in bevy_walkthrough::rig::skeleton)
+    crate::rig::skeleton::Skeleton(Debug, Clone, PartialEq)
 );
 bevy::reflect::impl_reflect_opaque!(
-    (in bevy_walkthrough::rig::skeleton) crate::rig::skeleton::PoseClip(Debug, Clone, PartialEq, Default)
+    (in bevy_walkthrough::rig::skeleton)
+    crate::rig::skeleton::PoseClip(Debug, Clone, PartialEq, Default)
 );
 bevy::reflect::impl_reflect_opaque!(
-    (in bevy_walkthrough::rig::bvh) crate::rig::bvh::Bvh(Debug, Clone, PartialEq)
+    (in bevy_walkthrough::rig::bvh)
+    crate::rig::bvh::Bvh(Debug, Clone, PartialEq)
 );
 bevy::reflect::impl_reflect_opaque!(
-    (in bevy_walkthrough::rig::bvh) crate::rig::bvh::BvhRig(Debug, Clone, PartialEq)
+    (in bevy_walkthrough::rig::bvh)
+    crate::rig::bvh::BvhRig(Debug, Clone, PartialEq)
 );
 bevy::reflect::impl_reflect_opaque!(
-    (in bevy_walkthrough::rig::prototype) crate::rig::prototype::Proportions(Debug, Clone, PartialEq, Default)
+    (in bevy_walkthrough::rig::prototype)
+    crate::rig::prototype::Proportions(Debug, Clone, PartialEq, Default)
 );
 bevy::reflect::impl_reflect_opaque!(
-    (in bevy_walkthrough::rig::limits) crate::rig::limits::LimitTable(Debug, Clone, PartialEq)
+    (in bevy_walkthrough::rig::limits)
+    crate::rig::limits::LimitTable(Debug, Clone, PartialEq)
 );
 bevy::reflect::impl_reflect_opaque!(
-    (in bevy_walkthrough::rig::plausibility) crate::rig::plausibility::PlausibilitySettings(Debug, Clone, PartialEq, Default)
+    (in bevy_walkthrough::rig::plausibility)
+    crate::rig::plausibility::PlausibilitySettings(Debug, Clone, PartialEq, Default)
 );
 bevy::reflect::impl_reflect_opaque!(
-    (in bevy_walkthrough::rig::plausibility) crate::rig::plausibility::Report(Debug, Clone, PartialEq)
+    (in bevy_walkthrough::rig::plausibility)
+    crate::rig::plausibility::Report(Debug, Clone, PartialEq)
 );
 bevy::reflect::impl_reflect_opaque!(
-    (in bevy_walkthrough::rig::euler) crate::rig::euler::EulerOrder(Debug, Clone, PartialEq, Hash, Default)
+    (in bevy_walkthrough::rig::euler)
+    crate::rig::euler::EulerOrder(Debug, Clone, PartialEq, Hash, Default)
 );
 bevy::reflect::impl_reflect_opaque!(
-    (in bevy_walkthrough::rig::pose_edit) crate::rig::pose_edit::Eq10Form(Debug, Clone, PartialEq, Default)
+    (in bevy_walkthrough::rig::pose_edit)
+    crate::rig::pose_edit::Eq10Form(Debug, Clone, PartialEq, Default)
 );
 bevy::reflect::impl_reflect_opaque!(
-    (in bevy_walkthrough::rig::pose_edit) crate::rig::pose_edit::DragSession(Debug, Clone, PartialEq)
+    (in bevy_walkthrough::rig::pose_edit)
+    crate::rig::pose_edit::DragSession(Debug, Clone, PartialEq)
 );
 bevy::reflect::impl_reflect_opaque!(
-    (in bevy_walkthrough::rig::pose_edit) crate::rig::pose_edit::EditHistory(Debug, Clone, PartialEq, Default)
+    (in bevy_walkthrough::rig::pose_edit)
+    crate::rig::pose_edit::EditHistory(Debug, Clone, PartialEq, Default)
 );
 
 /// Character rigs, the motion library and mouse pose editing (paper III.D–E).

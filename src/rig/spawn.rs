@@ -15,11 +15,11 @@
 //! [bone proxies](super::picking) are picked instead. Changing the component's proportions
 //! rebuilds the character with the same joint names, and its clips are retargeted again.
 
+use crate::mesh::bevy_mesh;
 use bevy::animation::{AnimatedBy, AnimationTargetId};
 use bevy::asset::RenderAssetUsages;
 use bevy::camera::visibility::DynamicSkinnedMeshBounds;
 use bevy::mesh::skinning::{SkinnedMesh, SkinnedMeshInverseBindposes};
-use bevy::mesh::{Indices, PrimitiveTopology, VertexAttributeValues};
 use bevy::picking::Pickable;
 use bevy::prelude::*;
 use bevy::world_serialization::WorldInstanceReady;
@@ -71,20 +71,7 @@ pub struct PrototypeParts {
 
 /// The skinned body `Mesh` of a prototype.
 pub fn prototype_mesh(proto: &Prototype) -> Mesh {
-    let m = &proto.mesh;
-    let mut mesh = Mesh::new(
-        PrimitiveTopology::TriangleList,
-        RenderAssetUsages::default(),
-    )
-    .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, m.positions.clone())
-    .with_inserted_attribute(Mesh::ATTRIBUTE_NORMAL, m.normals.clone())
-    .with_inserted_attribute(Mesh::ATTRIBUTE_UV_0, m.uvs.clone())
-    .with_inserted_attribute(
-        Mesh::ATTRIBUTE_JOINT_INDEX,
-        VertexAttributeValues::Uint16x4(m.joints.clone()),
-    )
-    .with_inserted_attribute(Mesh::ATTRIBUTE_JOINT_WEIGHT, m.weights.clone())
-    .with_inserted_indices(Indices::U32(m.indices.clone()));
+    let mut mesh = bevy_mesh(&proto.mesh, RenderAssetUsages::default());
     if let Err(e) = mesh.generate_skinned_mesh_bounds() {
         warn!("prototype mesh: no skinned bounds: {e}");
     }

@@ -13,10 +13,12 @@ use super::map::{self, RoamGround, RoamMap, RoamObstacle};
 // Kernel types held by the adapter's components and resources, reflected as opaque values
 // (core/ stays free of Bevy).
 bevy::reflect::impl_reflect_opaque!(
-    (in bevy_walkthrough::roam::hierarchy) crate::roam::hierarchy::HierarchyParams(Debug, Clone, PartialEq, Default)
+    (in bevy_walkthrough::roam::hierarchy)
+    crate::roam::hierarchy::HierarchyParams(Debug, Clone, PartialEq, Default)
 );
 bevy::reflect::impl_reflect_opaque!(
-    (in bevy_walkthrough::roam::hierarchy) crate::roam::hierarchy::PlanMode(Debug, Clone, PartialEq, Hash)
+    (in bevy_walkthrough::roam::hierarchy)
+    crate::roam::hierarchy::PlanMode(Debug, Clone, PartialEq, Hash)
 );
 
 /// Roaming (paper III.G): a `Roam` entity walks to its target around every obstacle.

@@ -6,10 +6,10 @@
 //! `Name`; a mesh node has one child per primitive at T(−pivot) with `Mesh3d` and
 //! `MeshMaterial3d`. Animated nodes carry `AnimationTargetId` and `AnimatedBy`.
 
+use crate::mesh::bevy_mesh;
 use bevy::animation::{AnimatedBy, AnimationTargetId, animated_field};
 use bevy::asset::{LoadContext, RenderAssetUsages};
 use bevy::math::curve::UnevenSampleAutoCurve;
-use bevy::mesh::{Indices, PrimitiveTopology};
 use bevy::prelude::*;
 
 use super::label::ThreeDsAssetLabel;
@@ -44,32 +44,7 @@ pub(super) fn build_meshes(
 
 /// A primitive as a triangle-list `Mesh` with positions, normals and, when present, UVs.
 pub fn primitive_mesh(prim: &Primitive) -> Mesh {
-    let mut mesh = Mesh::new(
-        PrimitiveTopology::TriangleList,
-        RenderAssetUsages::default(),
-    )
-    .with_inserted_attribute(
-        Mesh::ATTRIBUTE_POSITION,
-        prim.positions
-            .iter()
-            .map(|p| p.to_array())
-            .collect::<Vec<_>>(),
-    )
-    .with_inserted_attribute(
-        Mesh::ATTRIBUTE_NORMAL,
-        prim.normals
-            .iter()
-            .map(|n| n.to_array())
-            .collect::<Vec<_>>(),
-    )
-    .with_inserted_indices(Indices::U32(prim.indices.clone()));
-    if !prim.uvs.is_empty() {
-        mesh.insert_attribute(
-            Mesh::ATTRIBUTE_UV_0,
-            prim.uvs.iter().map(|uv| uv.to_array()).collect::<Vec<_>>(),
-        );
-    }
-    mesh
+    bevy_mesh(&prim.mesh, RenderAssetUsages::default())
 }
 
 /// The baked animation as a clip, times in seconds at `fps` frames per second.

@@ -255,6 +255,11 @@ fn remap_with_uvs(mesh: &Mesh, out: &UvMesh) -> Result<Mesh, TexturingError> {
 /// // An orthographic slide: u = x / 2 + 0.5, v = 0.5 - y / 2.
 /// let h = ProjectiveH { rows: [[0.5, 0.0, 0.0, 0.5], [0.0, -0.5, 0.0, 0.5], [0.0, 0.0, 0.0, 1.0]] };
 /// set_projective_uvs(&mut quad, &h).unwrap();
+/// let Some(bevy::mesh::VertexAttributeValues::Float32x2(uvs)) = quad.attribute(Mesh::ATTRIBUTE_UV_0)
+/// else { unreachable!() };
+/// let corner = quad.attribute(Mesh::ATTRIBUTE_POSITION).unwrap().as_float3().unwrap()
+///     .iter().position(|p| *p == [1.0, 1.0, 0.0]).unwrap();
+/// assert_eq!(uvs[corner], [1.0, 0.0], "the top right corner maps to the slide's top right");
 /// ```
 pub fn set_projective_uvs(mesh: &mut Mesh, h: &ProjectiveH) -> Result<(), TexturingError> {
     let (positions, _) = positions_and_indices(mesh)?;

@@ -11,7 +11,8 @@ use super::landscape::{
 // The kernel's heightfield (held by `LandscapeGround`), reflected as an opaque value (core/
 // stays free of Bevy).
 bevy::reflect::impl_reflect_opaque!(
-    (in bevy_walkthrough::texturing::terrain) crate::texturing::terrain::Terrain(Debug, Clone, PartialEq)
+    (in bevy_walkthrough::texturing::terrain)
+    crate::texturing::terrain::Terrain(Debug, Clone, PartialEq)
 );
 
 /// The paper's III.C texture mapping in a Bevy app: the procedural landscape of Fig. 5, its

@@ -24,6 +24,10 @@ use bevy_egui::input::EguiWantsInput;
 ///     }
 /// }
 /// # App::new().add_systems(Update, shortcuts);
+/// // Without the panel (or while it is not hovered or typed into) the scene owns the input.
+/// let mut world = World::new();
+/// let owns = world.run_system_cached(|o: InputOwner| o.panel_owns_keyboard() || o.panel_owns_pointer());
+/// assert_eq!(owns.unwrap(), false);
 /// ```
 #[derive(SystemParam)]
 pub struct InputOwner<'w> {
@@ -64,6 +68,7 @@ impl InputOwner<'_> {
 /// use bevy_walkthrough::walk::pointer_free;
 /// fn orbit() {}
 /// App::new().add_systems(Update, orbit.run_if(pointer_free));
+/// assert!(World::new().run_system_cached(pointer_free).unwrap(), "no panel: the pointer is free");
 /// ```
 pub fn pointer_free(owner: InputOwner) -> bool {
     !owner.panel_owns_pointer()

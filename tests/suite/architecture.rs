@@ -16,7 +16,7 @@ const KERNEL_DEPENDS: &[(&str, &[&str])] = &[
     ("lod", &["mesh"]),
     ("texturing", &["mesh"]),
     ("scene", &["mesh"]),
-    ("rig", &[]),
+    ("rig", &["mesh"]),
     ("roam", &[]),
     ("walk", &[]),
 ];

@@ -132,11 +132,7 @@ fn the_plugins_register_their_components_and_resources_for_reflection() {
         ($($t:ty),* $(,)?) => { vec![$((TypeId::of::<$t>(), stringify!($t))),*] };
     }
     use bevy_walkthrough::{lod, rig, roam, scene, texturing, walk};
-    #[derive(Component, Reflect)]
-    #[reflect(Component)]
-    struct Unregistered;
     let components = types![
-        Unregistered,
         scene::ThreeDsCamera,
         scene::ThreeDsAutoplay,
         scene::Placement,

@@ -407,7 +407,7 @@ fn every_corpus_file_parses_and_matches_an_independent_walk() {
             .meshes
             .iter()
             .flat_map(|m| &m.primitives)
-            .map(|p| p.indices.len() / 3)
+            .map(|p| p.mesh.triangle_count())
             .sum();
         assert_eq!(drawn, faces, "{}: every face is drawn once", path.display());
     }
@@ -468,7 +468,7 @@ fn the_keyframer_puts_every_mesh_back_where_the_file_stored_it() {
                     .iter()
                     .map(|v| v.length())
                     .fold(0.0, f32::max);
-            for p in prim.primitives.iter().flat_map(|p| &p.positions) {
+            for p in prim.primitives.iter().flat_map(|p| &p.mesh.positions) {
                 let q = placed.transform_point3(*p);
                 let nearest = stored
                     .vertices

@@ -20,11 +20,11 @@
 //! retarget onto it with [`Retargeter`](super::retarget::Retargeter) (root motion scales
 //! with leg length).
 
+use crate::mesh::core::MeshData;
 use glam::{Mat4, Vec2, Vec3};
 use thiserror::Error;
 
 use super::skeleton::{Controller, ControllerTarget, Joint, JointTransform, Skeleton, Skin};
-pub use super::tube::SkinnedGeometry;
 use super::tube::{At, Knot, Tube, sweep};
 
 /// Height and body proportions of a prototype. Multipliers are relative to the default body.
@@ -124,8 +124,9 @@ pub struct Prototype {
     pub proportions: Proportions,
     /// The skeleton (CMU layout).
     pub skeleton: Skeleton,
-    /// The skinned mesh.
-    pub mesh: SkinnedGeometry,
+    /// The skinned mesh: positions, normals, UVs (u around each tube, v along it), up to
+    /// four joint influences per vertex summing to one, outward counter-clockwise triangles.
+    pub mesh: MeshData,
     /// Inverse bind matrices (bound at rest).
     pub inverse_bind: Vec<Mat4>,
     /// Named handles.
@@ -137,8 +138,13 @@ impl Prototype {
     pub fn skin(&self) -> Skin {
         Skin {
             inverse_bind: self.inverse_bind.clone(),
-            joints: self.mesh.joints.clone(),
-            weights: self.mesh.weights.clone(),
+            joints: self.mesh.joint_indices.clone(),
+            weights: self
+                .mesh
+                .joint_weights
+                .iter()
+                .map(|w| w.to_array())
+                .collect(),
         }
     }
 }
@@ -343,7 +349,7 @@ pub fn build(proportions: &Proportions) -> Result<Prototype, PrototypeError> {
     proportions.validate()?;
     let skeleton = skeleton(proportions);
     let rest = skeleton.model_positions(&skeleton.rest_pose());
-    let mut mesh = SkinnedGeometry::default();
+    let mut mesh = MeshData::default();
     for tube in body_tubes(proportions) {
         sweep(&tube, &rest, proportions.height, &mut mesh);
     }
@@ -541,14 +547,14 @@ mod tests {
             (
                 m.normals.len(),
                 m.uvs.len(),
-                m.joints.len(),
-                m.weights.len()
+                m.joint_indices.len(),
+                m.joint_weights.len()
             ),
             (n, n, n, n)
         );
         assert!(m.indices.iter().all(|&i| (i as usize) < n));
-        for (w, j) in m.weights.iter().zip(&m.joints) {
-            assert!((w.iter().sum::<f32>() - 1.0).abs() < 1e-5);
+        for (w, j) in m.joint_weights.iter().zip(&m.joint_indices) {
+            assert!((w.element_sum() - 1.0).abs() < 1e-5);
             assert!(j.iter().all(|&j| (j as usize) < proto.skeleton.len()));
         }
         // Signed volume of the closed tubes is positive (outward winding) and plausible.
@@ -556,16 +562,12 @@ mod tests {
             .indices
             .chunks(3)
             .map(|t| {
-                let p = |i: u32| Vec3::from_array(m.positions[i as usize]);
+                let p = |i: u32| m.positions[i as usize];
                 p(t[0]).dot(p(t[1]).cross(p(t[2]))) / 6.0
             })
             .sum();
         assert!(volume > 0.03 && volume < 0.15, "body volume {volume} m³");
-        assert!(
-            m.normals
-                .iter()
-                .all(|v| (Vec3::from_array(*v).length() - 1.0).abs() < 1e-4)
-        );
+        assert!(m.normals.iter().all(|v| (v.length() - 1.0).abs() < 1e-4));
     }
 
     #[test]
@@ -576,17 +578,14 @@ mod tests {
         pose.rotations[22] = Quat::from_rotation_y(-std::f32::consts::FRAC_PI_2);
         let skin = proto.skin();
         let m = skin.joint_matrices(&s.model_transforms(&pose));
-        let bind: Vec<Vec3> = proto
-            .mesh
-            .positions
-            .iter()
-            .map(|p| Vec3::from_array(*p))
-            .collect();
+        let bind: Vec<Vec3> = proto.mesh.positions.clone();
         let posed = skin.deform(&bind, &m);
         let hand = s.model_positions(&pose)[23];
         // Vertices bound only to the forearm moved with it; those near the hand stay near it.
         let fore: Vec<usize> = (0..bind.len())
-            .filter(|&v| proto.mesh.joints[v][0] == 22 && proto.mesh.weights[v][0] == 1.0)
+            .filter(|&v| {
+                proto.mesh.joint_indices[v][0] == 22 && proto.mesh.joint_weights[v][0] == 1.0
+            })
             .collect();
         assert!(!fore.is_empty());
         assert!(fore.iter().all(|&v| posed[v].z > bind[v].z - 0.05));

@@ -10,25 +10,9 @@
 //! half-and-half at each knot where the driving joint changes, over 30 % of the shortest
 //! span on either side.
 
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 
-/// A skinned mesh as plain arrays (ready for a Bevy `Mesh` with joint attributes; Bevy's
-/// `SkinnedMesh` component then binds it to joint entities).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct SkinnedGeometry {
-    /// Bind-pose positions.
-    pub positions: Vec<[f32; 3]>,
-    /// Unit normals.
-    pub normals: Vec<[f32; 3]>,
-    /// Texture coordinates: u around each tube, v along it.
-    pub uvs: Vec<[f32; 2]>,
-    /// Up to four joint indices per vertex.
-    pub joints: Vec<[u16; 4]>,
-    /// Weights for `joints`, summing to one.
-    pub weights: Vec<[f32; 4]>,
-    /// Counter-clockwise triangles (outward normals).
-    pub indices: Vec<u32>,
-}
+use crate::mesh::core::MeshData;
 
 /// Where a tube knot lies.
 #[derive(Debug, Clone, Copy)]
@@ -73,7 +57,7 @@ struct Ring {
 }
 
 /// Sweeps a tube into the mesh.
-pub(super) fn sweep(tube: &Tube, rest: &[Vec3], height: f32, mesh: &mut SkinnedGeometry) {
+pub(super) fn sweep(tube: &Tube, rest: &[Vec3], height: f32, mesh: &mut MeshData) {
     if tube.knots.len() < 2 {
         return;
     }
@@ -110,26 +94,21 @@ pub(super) fn sweep(tube: &Tube, rest: &[Vec3], height: f32, mesh: &mut SkinnedG
     triangulate(mesh, base, rings.len());
 }
 
-fn push_vertex(
-    mesh: &mut SkinnedGeometry,
-    p: Vec3,
-    n: Vec3,
-    uv: [f32; 2],
-    influences: [(u16, f32); 2],
-) {
-    mesh.positions.push(p.to_array());
-    mesh.normals.push(n.to_array());
-    mesh.uvs.push(uv);
-    mesh.joints.push([influences[0].0, influences[1].0, 0, 0]);
-    mesh.weights
-        .push([influences[0].1, influences[1].1, 0.0, 0.0]);
+fn push_vertex(mesh: &mut MeshData, p: Vec3, n: Vec3, uv: [f32; 2], influences: [(u16, f32); 2]) {
+    mesh.positions.push(p);
+    mesh.normals.push(n);
+    mesh.uvs.push(Vec2::from(uv));
+    mesh.joint_indices
+        .push([influences[0].0, influences[1].0, 0, 0]);
+    mesh.joint_weights
+        .push(Vec4::new(influences[0].1, influences[1].1, 0.0, 0.0));
 }
 
 /// Replaces ring normals by the surface normal from neighbouring vertices (accounts for taper).
-fn fix_normals(mesh: &mut SkinnedGeometry, base: u32, ring_count: usize) {
+fn fix_normals(mesh: &mut MeshData, base: u32, ring_count: usize) {
     let row = AROUND + 1;
     let at = |r: usize, i: usize| base as usize + 1 + r * row + i;
-    let p = |idx: usize, m: &SkinnedGeometry| Vec3::from_array(m.positions[idx]);
+    let p = |idx: usize, m: &MeshData| m.positions[idx];
     let start_pole = base as usize;
     let end_pole = at(ring_count, 0);
     for r in 0..ring_count {
@@ -147,16 +126,16 @@ fn fix_normals(mesh: &mut SkinnedGeometry, base: u32, ring_count: usize) {
             };
             let around = p(at(r, next_i), mesh) - p(at(r, prev_i), mesh);
             let n = around.cross(along_next - along_prev).normalize_or_zero();
-            let old = Vec3::from_array(mesh.normals[at(r, i)]);
+            let old = mesh.normals[at(r, i)];
             if n != Vec3::ZERO {
-                mesh.normals[at(r, i)] = if n.dot(old) < 0.0 { -n } else { n }.to_array();
+                mesh.normals[at(r, i)] = if n.dot(old) < 0.0 { -n } else { n };
             }
         }
     }
 }
 
 /// Triangles between consecutive rings and the two poles, outward-facing.
-fn triangulate(mesh: &mut SkinnedGeometry, base: u32, ring_count: usize) {
+fn triangulate(mesh: &mut MeshData, base: u32, ring_count: usize) {
     let row = (AROUND + 1) as u32;
     let at = |r: usize, i: usize| base + 1 + r as u32 * row + i as u32;
     let end_pole = at(ring_count, 0);

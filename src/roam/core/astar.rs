@@ -81,14 +81,40 @@ fn key(cost: f64) -> u64 {
     (cost * 4_294_967_296.0 + 0.5) as u64
 }
 
-/// Reusable A* state: g values, parents and generation stamps, one per cell.
+/// Generation-stamped search state, one entry per node: whether a node was reached and
+/// closed in the current search, its g value and parent. Starting a search bumps the stamp,
+/// so nothing needs clearing (a wrapped stamp clears the stamps once).
 #[derive(Debug, Clone, Default)]
-pub struct AStar {
+struct Stamps<G> {
     generation: u32,
     seen: Vec<u32>,
     closed: Vec<u32>,
-    g: Vec<f64>,
+    g: Vec<G>,
     parent: Vec<u32>,
+}
+
+impl<G: Copy + Default> Stamps<G> {
+    /// Starts a search over `n` nodes.
+    fn begin(&mut self, n: usize) {
+        if self.seen.len() < n {
+            self.seen.resize(n, 0);
+            self.closed.resize(n, 0);
+            self.g.resize(n, G::default());
+            self.parent.resize(n, 0);
+        }
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            self.seen.fill(0);
+            self.closed.fill(0);
+            self.generation = 1;
+        }
+    }
+}
+
+/// Reusable A* state: g values, parents and generation stamps, one per cell.
+#[derive(Debug, Clone, Default)]
+pub struct AStar {
+    stamps: Stamps<f64>,
     open: BinaryHeap<Open>,
 }
 
@@ -99,18 +125,7 @@ impl AStar {
     }
 
     fn begin(&mut self, cells: usize) {
-        if self.seen.len() < cells {
-            self.seen.resize(cells, 0);
-            self.closed.resize(cells, 0);
-            self.g.resize(cells, 0.0);
-            self.parent.resize(cells, 0);
-        }
-        self.generation = self.generation.wrapping_add(1);
-        if self.generation == 0 {
-            self.seen.fill(0);
-            self.closed.fill(0);
-            self.generation = 1;
-        }
+        self.stamps.begin(cells);
         self.open.clear();
     }
 
@@ -164,11 +179,11 @@ impl AStar {
         }
         self.begin(grid.len());
         let (s, t) = (grid.index(start) as u32, grid.index(goal) as u32);
-        let generation = self.generation;
+        let generation = self.stamps.generation;
         (
-            self.seen[s as usize],
-            self.g[s as usize],
-            self.parent[s as usize],
+            self.stamps.seen[s as usize],
+            self.stamps.g[s as usize],
+            self.stamps.parent[s as usize],
         ) = (generation, 0.0, s);
         self.open.push(Open {
             f: key(octile(start, goal)),
@@ -177,10 +192,10 @@ impl AStar {
         });
         let mut expanded = 0;
         while let Some(Open { index, .. }) = self.open.pop() {
-            if self.closed[index as usize] == generation {
+            if self.stamps.closed[index as usize] == generation {
                 continue;
             }
-            self.closed[index as usize] = generation;
+            self.stamps.closed[index as usize] = generation;
             expanded += 1;
             if index == t {
                 let path = Some(self.walk_back(grid, s, t));
@@ -196,8 +211,8 @@ impl AStar {
 
     /// Relaxes the legal moves out of cell `index` (staying where `inside` allows).
     fn expand(&mut self, grid: &Grid, index: u32, goal: UVec2, inside: &impl Fn(UVec2) -> bool) {
-        let (i, generation) = (index as usize, self.generation);
-        let (gi, here, mask) = (self.g[i], grid.cell(i), grid.moves(i));
+        let (i, generation) = (index as usize, self.stamps.generation);
+        let (gi, here, mask) = (self.stamps.g[i], grid.cell(i), grid.moves(i));
         let w = grid.width() as i64;
         for (d, &(dx, dy)) in DIRECTIONS.iter().enumerate() {
             if mask & (1 << d) == 0 {
@@ -208,12 +223,13 @@ impl AStar {
                 here.x.wrapping_add_signed(dx),
                 here.y.wrapping_add_signed(dy),
             );
-            if self.closed[j] == generation || !inside(cell) {
+            if self.stamps.closed[j] == generation || !inside(cell) {
                 continue;
             }
             let gj = gi + move_cost(d);
-            if self.seen[j] != generation || gj < self.g[j] {
-                (self.seen[j], self.g[j], self.parent[j]) = (generation, gj, index);
+            if self.stamps.seen[j] != generation || gj < self.stamps.g[j] {
+                (self.stamps.seen[j], self.stamps.g[j], self.stamps.parent[j]) =
+                    (generation, gj, index);
                 let (f, g) = (key(gj + octile(cell, goal)), key(gj));
                 self.open.push(Open {
                     f,
@@ -228,7 +244,7 @@ impl AStar {
         let mut cells = vec![grid.cell(t as usize)];
         let mut i = t;
         while i != s {
-            i = self.parent[i as usize];
+            i = self.stamps.parent[i as usize];
             cells.push(grid.cell(i as usize));
         }
         cells.reverse();
@@ -351,11 +367,7 @@ impl PartialOrd for Open32 {
 /// Reusable A* state for a [`Graph`] (generation-stamped like [`AStar`]).
 #[derive(Debug, Clone, Default)]
 pub struct GraphAStar {
-    generation: u32,
-    seen: Vec<u32>,
-    closed: Vec<u32>,
-    g: Vec<f32>,
-    parent: Vec<u32>,
+    stamps: Stamps<f32>,
     open: BinaryHeap<Open32>,
 }
 
@@ -391,29 +403,29 @@ impl GraphAStar {
         path: &mut Vec<u32>,
     ) -> Option<usize> {
         self.begin(graph.node_count());
-        let generation = self.generation;
+        let generation = self.stamps.generation;
         for &(v, g) in sources {
             self.relax(FROM_SOURCE, v, g, h(v));
         }
         let mut popped = 0;
         while let Some(Open32 { id, .. }) = self.open.pop() {
             let u = id as usize;
-            if self.closed[u] == generation {
+            if self.stamps.closed[u] == generation {
                 continue;
             }
-            self.closed[u] = generation;
+            self.stamps.closed[u] = generation;
             popped += 1;
             if id == goal {
                 path.clear();
                 let mut at = goal;
                 while at != FROM_SOURCE {
                     path.push(at);
-                    at = self.parent[at as usize];
+                    at = self.stamps.parent[at as usize];
                 }
                 path.reverse();
                 return Some(popped);
             }
-            let g = self.g[u];
+            let g = self.stamps.g[u];
             graph.for_each_edge(id, |v, c| self.relax(id, v, g + c, h(v)));
         }
         None
@@ -421,27 +433,18 @@ impl GraphAStar {
 
     fn relax(&mut self, from: u32, to: u32, g: f32, h: f32) {
         let t = to as usize;
-        let generation = self.generation;
-        if self.closed[t] != generation && (self.seen[t] != generation || g < self.g[t]) {
-            (self.seen[t], self.g[t], self.parent[t]) = (generation, g, from);
+        let generation = self.stamps.generation;
+        if self.stamps.closed[t] != generation
+            && (self.stamps.seen[t] != generation || g < self.stamps.g[t])
+        {
+            (self.stamps.seen[t], self.stamps.g[t], self.stamps.parent[t]) = (generation, g, from);
             let (f, g) = ((g + h).to_bits(), g.to_bits());
             self.open.push(Open32 { f, g, id: to });
         }
     }
 
     fn begin(&mut self, n: usize) {
-        if self.seen.len() < n {
-            self.seen.resize(n, 0);
-            self.closed.resize(n, 0);
-            self.g.resize(n, 0.0);
-            self.parent.resize(n, 0);
-        }
-        self.generation = self.generation.wrapping_add(1);
-        if self.generation == 0 {
-            self.seen.fill(0);
-            self.closed.fill(0);
-            self.generation = 1;
-        }
+        self.stamps.begin(n);
         self.open.clear();
     }
 }
@@ -587,16 +590,9 @@ impl AllPairs {
 
 #[cfg(test)]
 mod tests {
+    use super::super::grid::tests::grid_from;
     use super::super::grid::{SQRT2, check_path};
     use super::*;
-
-    fn grid_from(rows: &[&str]) -> Grid {
-        let blocked = rows
-            .iter()
-            .flat_map(|r| r.bytes().map(|b| b == b'@'))
-            .collect();
-        Grid::from_blocked(rows[0].len() as u32, rows.len() as u32, blocked)
-    }
 
     /// Dijkstra by repeated relaxation: slow, obviously correct.
     fn brute_distances(grid: &Grid, start: UVec2) -> Vec<f64> {

@@ -155,16 +155,9 @@ impl Follower {
 
 #[cfg(test)]
 mod tests {
+    use super::super::grid::tests::grid_from;
     use super::super::smoothing::line_of_sight;
     use super::*;
-
-    fn grid_from(rows: &[&str]) -> Grid {
-        let blocked = rows
-            .iter()
-            .flat_map(|r| r.bytes().map(|b| b == b'@'))
-            .collect();
-        Grid::from_blocked(rows[0].len() as u32, rows.len() as u32, blocked)
-    }
 
     #[test]
     fn off_centre_ends_detour_through_the_cell_centre_only_when_needed() {

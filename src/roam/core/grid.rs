@@ -167,6 +167,29 @@ impl Grid {
         Self::from_blocked(width, height, vec![false; n])
     }
 
+    /// A grid drawn as text, one string per row from y = 0: `@` is blocked, any other
+    /// character free. `None` when there are no rows or they differ in length.
+    ///
+    /// ```
+    /// use bevy_walkthrough::roam::grid::Grid;
+    /// use glam::UVec2;
+    /// let g = Grid::from_rows(&["..@", "..."]).unwrap();
+    /// assert_eq!((g.width(), g.height()), (3, 2));
+    /// assert!(!g.is_free(UVec2::new(2, 0)) && g.is_free(UVec2::new(2, 1)));
+    /// assert!(Grid::from_rows(&["..", "."]).is_none());
+    /// ```
+    pub fn from_rows(rows: &[&str]) -> Option<Grid> {
+        let width = rows.first()?.len();
+        if width == 0 || rows.iter().any(|r| r.len() != width) {
+            return None;
+        }
+        let blocked = rows
+            .iter()
+            .flat_map(|r| r.bytes().map(|b| b == b'@'))
+            .collect();
+        Some(Grid::from_blocked(width as u32, rows.len() as u32, blocked))
+    }
+
     /// A grid from one `blocked` flag per cell, row-major. Panics if the length is not
     /// `width * height` (a caller bug, not input data: parsers check sizes first).
     pub fn from_blocked(width: u32, height: u32, blocked: Vec<bool>) -> Self {
@@ -566,17 +589,12 @@ impl Components {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn grid_from(rows: &[&str]) -> Grid {
-        let h = rows.len() as u32;
-        let w = rows[0].len() as u32;
-        let blocked = rows
-            .iter()
-            .flat_map(|r| r.bytes().map(|b| b == b'@'))
-            .collect();
-        Grid::from_blocked(w, h, blocked)
+    /// A rectangular test grid drawn as text (`@` blocked).
+    pub(crate) fn grid_from(rows: &[&str]) -> Grid {
+        Grid::from_rows(rows).expect("a rectangular test grid")
     }
 
     #[test]

@@ -338,16 +338,9 @@ pub fn octile_shortcuts(grid: &Grid, points: &[UVec2], window: usize) -> Vec<usi
 mod tests {
     use super::super::astar::AStar;
     use super::super::grid::check_path;
+    use super::super::grid::tests::grid_from;
     use super::super::hierarchy::tests::random_grid;
     use super::*;
-
-    fn grid_from(rows: &[&str]) -> Grid {
-        let blocked = rows
-            .iter()
-            .flat_map(|r| r.bytes().map(|b| b == b'@'))
-            .collect();
-        Grid::from_blocked(rows[0].len() as u32, rows.len() as u32, blocked)
-    }
 
     /// Exact reference: does the closed segment between the centres touch the closed square
     /// of cell `c`? Coordinates are doubled so everything is an integer; t-intervals are

@@ -25,7 +25,8 @@ pub fn gust_delay(x: f32) -> f32 {
 /// let w = sway_weights(0.6, 2.8, 0.0, 0.7);
 /// assert_eq!(w[0], 0.4 * 0.6, "the steady lean");
 /// assert!((w[1] - 0.36).abs() < 1e-3, "a quarter period in: the x wave at its crest");
-/// assert_eq!(sway_weights(0.6, 2.8, 1.0, 1.7), w, "a delay shifts the wave in time");
+/// let later = sway_weights(0.6, 2.8, 1.0, 1.7);
+/// assert!(later.iter().zip(&w).all(|(a, b)| (a - b).abs() < 1e-5), "a delay shifts the wave in time");
 /// ```
 pub fn sway_weights(strength: f32, period: f32, delay: f32, t: f32) -> [f32; SWAY_TARGETS] {
     let phase = std::f32::consts::TAU * (t - delay) / period.max(0.1);

@@ -16,20 +16,16 @@ use glam::{Mat4, Vec2, Vec3};
 
 use super::error::Warning;
 use super::model::{Shading, ThreeDsFile, TriMesh};
+use crate::mesh::core::MeshData;
 
 /// A drawable piece of one object: the faces of one material.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Primitive {
     /// Index into [`ThreeDsFile::materials`]; `None` for faces without a known material.
     pub material: Option<usize>,
-    /// Object-space positions.
-    pub positions: Vec<Vec3>,
-    /// Unit normals, one per position.
-    pub normals: Vec<Vec3>,
-    /// Texture coordinates with V pointing down; empty when the object has none.
-    pub uvs: Vec<Vec2>,
-    /// Triangle list, counter-clockwise.
-    pub indices: Vec<u32>,
+    /// Object-space positions, unit normals (one per position), texture coordinates with V
+    /// pointing down (empty when the object has none) and a counter-clockwise triangle list.
+    pub mesh: MeshData,
 }
 
 /// One mesh object in its own space, split by material.
@@ -317,15 +313,15 @@ fn split_primitives(
             for (corner, &v) in mesh.faces[f].indices.iter().enumerate() {
                 let normal = normals[f][corner];
                 let mut at = head[usize::from(v)];
-                while at != NONE && prim.normals[at as usize] != normal {
+                while at != NONE && prim.mesh.normals[at as usize] != normal {
                     at = next[at as usize];
                 }
                 if at == NONE {
-                    at = prim.positions.len() as u32;
-                    prim.positions.push(positions[usize::from(v)]);
-                    prim.normals.push(normal);
+                    at = prim.mesh.positions.len() as u32;
+                    prim.mesh.positions.push(positions[usize::from(v)]);
+                    prim.mesh.normals.push(normal);
                     if let Some(uv) = mesh.uvs.get(usize::from(v)) {
-                        prim.uvs.push(Vec2::new(uv.x, 1.0 - uv.y));
+                        prim.mesh.uvs.push(Vec2::new(uv.x, 1.0 - uv.y));
                     }
                     next.push(head[usize::from(v)]);
                     if head[usize::from(v)] == NONE {
@@ -333,7 +329,7 @@ fn split_primitives(
                     }
                     head[usize::from(v)] = at;
                 }
-                prim.indices.push(at);
+                prim.mesh.indices.push(at);
             }
         }
         for v in touched.drain(..) {
@@ -385,9 +381,10 @@ mod tests {
     fn normals_at_origin(file: &ThreeDsFile) -> Vec<Vec3> {
         let meshes = object_meshes(file, |_, m| m.matrix, &mut Vec::new());
         let prim = &meshes[0].primitives[0];
-        prim.positions
+        prim.mesh
+            .positions
             .iter()
-            .zip(&prim.normals)
+            .zip(&prim.mesh.normals)
             .filter(|(p, _)| **p == Vec3::ZERO)
             .map(|(_, n)| *n)
             .collect()
@@ -420,6 +417,7 @@ mod tests {
         // inverse scales x by -1/2, the flip makes it +1/2.
         assert!(
             meshes[0].primitives[0]
+                .mesh
                 .positions
                 .contains(&Vec3::new(0.5, 0.0, 0.0))
         );

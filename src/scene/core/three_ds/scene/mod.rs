@@ -219,7 +219,7 @@ impl SceneGraph {
             for p in self.meshes[mesh]
                 .primitives
                 .iter()
-                .flat_map(|p| &p.positions)
+                .flat_map(|p| &p.mesh.positions)
             {
                 let q = m.transform_point3(*p);
                 bounds = Some(match bounds {
