@@ -7,6 +7,7 @@
 //! | Plugin | Paper | What it adds |
 //! |---|---|---|
 //! | [`ScenePlugin`](scene::ScenePlugin) | III.B | `.3ds` loader (meshes, materials, textures, keyframer), placement of any scene |
+//! | [`GisPlugin`](gis::GisPlugin) | III.B | `.shp` loader: footprints → rule files → white-model buildings in a local east-north-up frame, with attributes, on `RoamGround` |
 //! | [`RigPlugin`](rig::RigPlugin) | III.D–E | `.bvh` loader, motion library, prototype and glTF characters, retargeted playback, mouse pose editing (eq. 10), plausibility check |
 //! | [`PanelPlugin`](panel::PanelPlugin) (feature `panel`, on by default) | — | the egui panel: one window, one section per concern (not in `WalkthroughPlugins`: it needs a window) |
 //! | [`WalkPlugin`](walk::WalkPlugin) | III.G, IV | the walkthrough camera: first-person on the nav grid at eye height, orbit view |
@@ -26,6 +27,7 @@
 //! Every concern is a folder: a pure algorithm kernel (plain Rust and glam, no Bevy types,
 //! testable on its own) and a thin Bevy adapter.
 
+pub mod gis;
 pub mod lod;
 pub mod mesh;
 #[cfg(feature = "panel")]
@@ -46,6 +48,7 @@ impl PluginGroup for WalkthroughPlugins {
     fn build(self) -> PluginGroupBuilder {
         PluginGroupBuilder::start::<Self>()
             .add(scene::ScenePlugin)
+            .add(gis::GisPlugin)
             .add(rig::RigPlugin::default())
             .add(lod::LodPlugin)
             .add(roam::RoamPlugin)
@@ -57,6 +60,7 @@ impl PluginGroup for WalkthroughPlugins {
 /// The most used types.
 pub mod prelude {
     pub use crate::WalkthroughPlugins;
+    pub use crate::gis::{BuildingInfo, City, GisPlugin, ShapefileLoaderSettings};
     pub use crate::lod::{AutoLod, LodGroup, LodPlugin, LodStats, LodView};
     #[cfg(feature = "panel")]
     pub use crate::panel::{PanelAppExt, PanelPlugin};

@@ -5,8 +5,15 @@
 #![no_main]
 
 #[allow(dead_code)]
-#[path = "../../src/scene/three_ds/mod.rs"]
+#[path = "../../src/scene/core/three_ds/mod.rs"]
 mod three_ds;
+
+// The `.3ds` primitives are the crate's shared mesh type.
+#[allow(dead_code)]
+#[path = "../../src/mesh"]
+mod mesh {
+    pub mod core;
+}
 
 use libfuzzer_sys::fuzz_target;
 

@@ -8,13 +8,13 @@
 
 use libfuzzer_sys::fuzz_target;
 
-#[path = "../../src/rig/bvh/error.rs"]
+#[path = "../../src/rig/core/bvh/error.rs"]
 mod error;
-#[path = "../../src/rig/bvh/model.rs"]
+#[path = "../../src/rig/core/bvh/model.rs"]
 mod model;
-#[path = "../../src/rig/bvh/parse.rs"]
+#[path = "../../src/rig/core/bvh/parse.rs"]
 mod parse;
-#[path = "../../src/rig/bvh/write.rs"]
+#[path = "../../src/rig/core/bvh/write.rs"]
 mod write;
 
 fuzz_target!(|data: &[u8]| {

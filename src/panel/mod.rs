@@ -18,6 +18,7 @@
 //! | section | module | shows |
 //! |---|---|---|
 //! | Scene | [`scene`] | outline of the named scene roots and their meshes |
+//! | City | [`city`] | the clicked building's attributes, class and heights |
 //! | Motion | [`motion`] | library clips, play, blend |
 //! | Pose | [`pose`] | selected joint, Euler fields, undo/redo, save key, write BVH, plausibility |
 //! | Level of detail | [`lod`] | meshes with levels, progress, triangles drawn vs full detail |
@@ -26,6 +27,7 @@
 //!
 //! [`help`] draws the keys of the walkthrough in a corner (F1 hides it and the window).
 
+pub mod city;
 pub mod frame;
 pub mod help;
 pub mod lod;

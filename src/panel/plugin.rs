@@ -3,7 +3,7 @@
 use bevy::prelude::*;
 use bevy_egui::{EguiContext, EguiPlugin, EguiPrimaryContextPass, PrimaryEguiContext, egui};
 
-use super::{PanelSections, PanelSettings, frame, help, lod, motion, pose, roam, scene};
+use super::{PanelSections, PanelSettings, city, frame, help, lod, motion, pose, roam, scene};
 
 /// System sets of [`PanelPlugin`].
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -45,6 +45,7 @@ impl Plugin for PanelPlugin {
             );
         // Each concern's module registers its own sections and their state.
         scene::add_section(app);
+        city::add_section(app);
         motion::add_section(app);
         pose::add_section(app);
         lod::add_section(app);

@@ -123,75 +123,51 @@ pub enum RigSystems {
 
 impl Plugin for RigPlugin {
     fn build(&self, app: &mut App) {
-        app.init_asset::<BvhMotion>()
-            .init_asset::<RigSkeleton>()
-            .init_asset::<BvhSource>()
-            .preregister_asset_loader::<BvhLoader>(EXTENSIONS)
-            .init_resource::<MotionLibrary>()
-            .init_resource::<PoseEditor>()
-            .init_resource::<PlausibilityConfig>()
-            .add_message::<PlayMotion>()
-            .add_message::<BlendMotions>()
-            .add_message::<PoseCommand>()
-            .add_message::<PointerInput>()
-            .register_type::<RigJoint>()
-            .register_type::<BoneProxy>()
-            .register_type::<AutoplayMotion>()
-            .register_type::<Rig>()
-            .register_type::<PrototypeCharacter>()
-            .register_type::<PrototypeParts>()
-            .register_type::<GltfRig>()
-            .register_type::<CharacterMotions>()
-            .register_type::<PoseEditing>()
-            .register_type::<PoseReport>()
-            .register_type::<MotionLibrary>()
-            .register_type::<PoseEditor>()
-            .register_type::<PlausibilityConfig>()
-            .register_type::<ProxyMaterials>()
-            .configure_sets(
-                Update,
-                (
-                    RigSystems::Prepare,
-                    RigSystems::Pointer.before(crate::roam::RoamSystems::Map),
-                    RigSystems::Gizmos.after(crate::walk::WalkSystems::Steer),
-                )
-                    .chain(),
+        add_assets_messages_and_types(app);
+        app.configure_sets(
+            Update,
+            (
+                RigSystems::Prepare,
+                RigSystems::Pointer.before(crate::roam::RoamSystems::Map),
+                RigSystems::Gizmos.after(crate::walk::WalkSystems::Steer),
             )
-            .configure_sets(
-                PostUpdate,
-                RigSystems::Check
-                    .after(AnimationSystems)
-                    .after(crate::scene::SceneSystems::Place)
-                    .before(TransformSystems::Propagate),
+                .chain(),
+        )
+        .configure_sets(
+            PostUpdate,
+            RigSystems::Check
+                .after(AnimationSystems)
+                .after(crate::scene::SceneSystems::Place)
+                .before(TransformSystems::Propagate),
+        )
+        .add_systems(
+            Update,
+            (
+                import_loaded_motions,
+                build_prototypes,
+                spawn_bone_proxies,
+                sync_character_motions,
+                autoplay_motions,
+                play_motions,
+                apply_pose_commands,
             )
-            .add_systems(
-                Update,
-                (
-                    import_loaded_motions,
-                    build_prototypes,
-                    spawn_bone_proxies,
-                    sync_character_motions,
-                    autoplay_motions,
-                    play_motions,
-                    apply_pose_commands,
-                )
-                    .chain()
-                    .in_set(RigSystems::Prepare),
-            )
-            .add_systems(Update, edit_with_pointer.in_set(RigSystems::Pointer))
-            .add_systems(
-                Update,
-                draw_rig_gizmos
-                    .run_if(resource_exists::<GizmoConfigStore>)
-                    .in_set(RigSystems::Gizmos),
-            )
-            .add_systems(
-                PostUpdate,
-                (check_poses, highlight_proxies)
-                    .chain()
-                    .in_set(RigSystems::Check),
-            )
-            .add_observer(rig_gltf_skins);
+                .chain()
+                .in_set(RigSystems::Prepare),
+        )
+        .add_systems(Update, edit_with_pointer.in_set(RigSystems::Pointer))
+        .add_systems(
+            Update,
+            draw_rig_gizmos
+                .run_if(resource_exists::<GizmoConfigStore>)
+                .in_set(RigSystems::Gizmos),
+        )
+        .add_systems(
+            PostUpdate,
+            (check_poses, highlight_proxies)
+                .chain()
+                .in_set(RigSystems::Check),
+        )
+        .add_observer(rig_gltf_skins);
         if self.mesh_picking && !app.is_plugin_added::<MeshPickingPlugin>() {
             app.add_plugins(MeshPickingPlugin);
         }
@@ -203,4 +179,33 @@ impl Plugin for RigPlugin {
             app.init_resource::<ProxyMaterials>();
         }
     }
+}
+
+/// The assets, loader, resources, messages and reflected types of [`RigPlugin`].
+fn add_assets_messages_and_types(app: &mut App) {
+    app.init_asset::<BvhMotion>()
+        .init_asset::<RigSkeleton>()
+        .init_asset::<BvhSource>()
+        .preregister_asset_loader::<BvhLoader>(EXTENSIONS)
+        .init_resource::<MotionLibrary>()
+        .init_resource::<PoseEditor>()
+        .init_resource::<PlausibilityConfig>()
+        .add_message::<PlayMotion>()
+        .add_message::<BlendMotions>()
+        .add_message::<PoseCommand>()
+        .add_message::<PointerInput>()
+        .register_type::<RigJoint>()
+        .register_type::<BoneProxy>()
+        .register_type::<AutoplayMotion>()
+        .register_type::<Rig>()
+        .register_type::<PrototypeCharacter>()
+        .register_type::<PrototypeParts>()
+        .register_type::<GltfRig>()
+        .register_type::<CharacterMotions>()
+        .register_type::<PoseEditing>()
+        .register_type::<PoseReport>()
+        .register_type::<MotionLibrary>()
+        .register_type::<PoseEditor>()
+        .register_type::<PlausibilityConfig>()
+        .register_type::<ProxyMaterials>();
 }

@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 /// core up. A new concern with a `core/` must be listed.
 const KERNEL_DEPENDS: &[(&str, &[&str])] = &[
     ("mesh", &[]),
+    ("gis", &["mesh"]),
     ("lod", &["mesh"]),
     ("texturing", &["mesh"]),
     ("scene", &["mesh"]),

@@ -6,6 +6,9 @@
 mod app;
 mod architecture;
 mod corpus;
+mod gis;
+mod gis_city;
+mod gis_crs;
 mod lod;
 mod plugins;
 mod rig;

@@ -75,6 +75,7 @@ fn run_frames(app: &mut App, frames: usize) {
 fn plugin(name: &str, app: &mut App) {
     match name {
         "scene" => app.add_plugins(ScenePlugin),
+        "gis" => app.add_plugins(bevy_walkthrough::gis::GisPlugin),
         "rig" => app.add_plugins(RigPlugin::default()),
         "lod" => app.add_plugins(LodPlugin),
         "roam" => app.add_plugins(RoamPlugin),
@@ -88,6 +89,7 @@ fn plugin(name: &str, app: &mut App) {
 
 const PLUGINS: &[&str] = &[
     "scene",
+    "gis",
     "rig",
     "lod",
     "roam",
@@ -131,12 +133,14 @@ fn the_plugins_register_their_components_and_resources_for_reflection() {
     macro_rules! types {
         ($($t:ty),* $(,)?) => { vec![$((TypeId::of::<$t>(), stringify!($t))),*] };
     }
-    use bevy_walkthrough::{lod, rig, roam, scene, texturing, walk};
+    use bevy_walkthrough::{gis, lod, rig, roam, scene, texturing, walk};
     let components = types![
         scene::ThreeDsCamera,
         scene::ThreeDsAutoplay,
         scene::Placement,
         scene::Placed,
+        gis::CityRoot,
+        gis::BuildingInfo,
         rig::Rig,
         rig::RigJoint,
         rig::BoneProxy,
@@ -167,6 +171,7 @@ fn the_plugins_register_their_components_and_resources_for_reflection() {
     ];
     #[allow(unused_mut)]
     let mut resources = types![
+        gis::SelectedBuilding,
         rig::MotionLibrary,
         rig::PoseEditor,
         rig::PlausibilityConfig,
