@@ -13,9 +13,9 @@ use std::io::{Read, Seek};
 use glam::{DVec2, DVec3};
 
 use super::crs::{Crs, CrsError, Geodetic, LocalFrame};
-use super::extrude::{self, BuildingShape, BuildingSummary, ExtrudeError, Roof};
+use super::extrude::{self, BuildingShape, BuildingSummary, ExtrudeError};
 use super::read::{ReadError, ReadReport, Shapefile};
-use super::rules::{Building as Decision, Decision as Outcome, HeightSource, RoofRule, Rules};
+use super::rules::{Building as Decision, Decision as Outcome, HeightSource, Rules};
 use super::{Attributes, Footprint, Polygon};
 use crate::mesh::core::MeshData;
 
@@ -171,17 +171,17 @@ fn build_one(
             return None;
         }
     };
-    let placed = Footprint {
+    // What the rules read: the attributes (moved, not copied) and z in metres.
+    let probe = Footprint {
+        record: footprint.record,
         z: footprint
             .z
             .map(|(lo, hi)| (lo * crs.z_unit(), hi * crs.z_unit())),
+        attributes: footprint.attributes,
         ..Footprint::default()
     };
     let ground_z = super::elevation::ground_under(&polygons, ground);
-    let decision = match options
-        .rules
-        .decide(&with_attributes(placed, &footprint), ground_z)
-    {
+    let decision = match options.rules.decide(&probe, ground_z) {
         Outcome::Build(d) => d,
         Outcome::Skip(_) => {
             report.skipped_by_rule += 1;
@@ -193,7 +193,7 @@ fn build_one(
     let shape = BuildingShape {
         base: decision.base,
         top: decision.top,
-        roof: roof_of(&decision.roof),
+        roof: decision.roof,
         floor: options.floor,
         storey_height: options.rules.storey_height,
     };
@@ -204,15 +204,8 @@ fn build_one(
         mesh,
         summaries,
         decision,
-        attributes: footprint.attributes,
+        attributes: probe.attributes,
     })
-}
-
-/// The footprint's attributes on a placed copy (the rules read both).
-fn with_attributes(mut placed: Footprint, source: &Footprint) -> Footprint {
-    placed.record = source.record;
-    placed.attributes = source.attributes.clone();
-    placed
 }
 
 /// Each polygon's rings from file coordinates to ENU east-north metres.
@@ -272,14 +265,5 @@ fn height_index(source: HeightSource) -> usize {
         HeightSource::Attribute => 0,
         HeightSource::Storeys => 1,
         HeightSource::Default => 2,
-    }
-}
-
-/// The extruder's roof for a resolved rule roof.
-fn roof_of(rule: &RoofRule) -> Roof {
-    match rule {
-        RoofRule::Gable { pitch } => Roof::Gable { pitch: *pitch },
-        RoofRule::Hip { pitch } => Roof::Hip { pitch: *pitch },
-        RoofRule::Flat | RoofRule::ByField { .. } => Roof::Flat,
     }
 }

@@ -22,6 +22,7 @@
 
 use serde::Deserialize;
 
+use super::extrude::Roof;
 use super::{Footprint, Value};
 
 /// A length unit of an attribute.
@@ -255,8 +256,8 @@ pub struct Building {
     pub height_source: HeightSource,
     /// The matching class (index into [`Rules::classes`]), `None` for the default style.
     pub class: Option<usize>,
-    /// The roof, resolved (never [`RoofRule::ByField`]).
-    pub roof: RoofRule,
+    /// The roof to build.
+    pub roof: Roof,
 }
 
 /// The outcome of [`Rules::decide`].
@@ -345,19 +346,20 @@ impl Rules {
     }
 }
 
-fn resolve_roof(rule: &RoofRule, footprint: &Footprint) -> RoofRule {
-    let RoofRule::ByField { field, pitch } = rule else {
-        return rule.clone();
-    };
-    let kind = footprint
-        .attributes
-        .get(field)
-        .and_then(Value::as_text)
-        .map(|s| s.trim().to_ascii_lowercase());
-    match kind.as_deref() {
-        Some("gable") => RoofRule::Gable { pitch: *pitch },
-        Some("hip") => RoofRule::Hip { pitch: *pitch },
-        _ => RoofRule::Flat,
+/// The roof `rule` gives `footprint`.
+fn resolve_roof(rule: &RoofRule, footprint: &Footprint) -> Roof {
+    match rule {
+        RoofRule::Flat => Roof::Flat,
+        RoofRule::Gable { pitch } => Roof::Gable { pitch: *pitch },
+        RoofRule::Hip { pitch } => Roof::Hip { pitch: *pitch },
+        RoofRule::ByField { field, pitch } => {
+            let kind = footprint.attributes.get(field).and_then(Value::as_text);
+            match kind.map(|s| s.trim().to_ascii_lowercase()).as_deref() {
+                Some("gable") => Roof::Gable { pitch: *pitch },
+                Some("hip") => Roof::Hip { pitch: *pitch },
+                _ => Roof::Flat,
+            }
+        }
     }
 }
 
@@ -429,15 +431,12 @@ mod tests {
         let Decision::Build(b) = rules.decide(&house, None) else {
             panic!()
         };
-        assert_eq!(
-            (b.class, b.roof),
-            (Some(0), RoofRule::Gable { pitch: 35.0 })
-        );
+        assert_eq!((b.class, b.roof), (Some(0), Roof::Gable { pitch: 35.0 }));
         let office = footprint(&[("use", Value::Text("office".into()))]);
         let Decision::Build(b) = rules.decide(&office, None) else {
             panic!()
         };
-        assert_eq!((b.class, b.roof), (Some(1), RoofRule::Flat));
+        assert_eq!((b.class, b.roof), (Some(1), Roof::Flat));
         let other = footprint(&[]);
         let Decision::Build(b) = rules.decide(&other, None) else {
             panic!()

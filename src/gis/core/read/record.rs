@@ -2,7 +2,7 @@
 //! go through [`rings`], MultiPatch triangle strips and fans become triangles.
 
 use glam::{DVec2, DVec3};
-use shapefile::{Patch, PointZ, ReadableShape, Shape};
+use shapefile::{Patch, PointZ, PolygonRing, ReadableShape, Shape};
 
 use super::report::ReadReport;
 use super::rings;
@@ -29,26 +29,8 @@ pub(crate) fn footprint(
             report.records_null += 1;
             Vec::new()
         }
-        Shape::Polygon(p) => p
-            .into_inner()
-            .into_iter()
-            .map(|r| {
-                r.into_inner()
-                    .iter()
-                    .map(|q| DVec2::new(q.x, q.y))
-                    .collect()
-            })
-            .collect(),
-        Shape::PolygonM(p) => p
-            .into_inner()
-            .into_iter()
-            .map(|r| {
-                r.into_inner()
-                    .iter()
-                    .map(|q| DVec2::new(q.x, q.y))
-                    .collect()
-            })
-            .collect(),
+        Shape::Polygon(p) => xy_rings(p.into_inner(), |q| DVec2::new(q.x, q.y)),
+        Shape::PolygonM(p) => xy_rings(p.into_inner(), |q| DVec2::new(q.x, q.y)),
         Shape::PolygonZ(p) => {
             let rings: Vec<Vec<PointZ>> =
                 p.into_inner().into_iter().map(|r| r.into_inner()).collect();
@@ -68,6 +50,14 @@ pub(crate) fn footprint(
     fp.polygons = rings::polygons(cleaned, report);
     report.net_area += fp.polygons.iter().map(rings::polygon_area).sum::<f64>();
     Ok(fp)
+}
+
+/// The rings' points in the plane.
+fn xy_rings<P>(rings: Vec<PolygonRing<P>>, xy: impl Fn(&P) -> DVec2) -> Vec<Vec<DVec2>> {
+    rings
+        .into_iter()
+        .map(|r| r.into_inner().iter().map(&xy).collect())
+        .collect()
 }
 
 fn flat(points: &[PointZ]) -> Vec<DVec2> {
