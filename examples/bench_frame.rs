@@ -5,7 +5,14 @@
 //!
 //! ```text
 //! cargo run --release --example bench_frame [-- --frames N --lod N --agents N]
+//! cargo run --release --example bench_frame -- --city FILE.shp [--rules ASSET] [--crs CRS] [--cell M]
 //! ```
+//!
+//! `--city` measures a city instead (paper III.B): the shapefile loaded by the `gis` asset
+//! loader with the rule file `--rules` (an asset path, e.g. `rules/nyc.rules.ron`) and, for a
+//! file without `.prj`, the coordinate system `--crs`; its scene spawned with `AutoLod`, the
+//! `--agents` roaming its streets on a nav grid of `--cell` metres (default 1, the city
+//! example's), `--lod` unused.
 //!
 //! The schedules run single-threaded and the timed sets are chained, each between two stamp
 //! systems, so each set's time is its own. Agents get a new random target on arrival (fixed
@@ -13,10 +20,12 @@
 //! every LOD chain is built and the nav map is ready.
 
 use std::collections::BTreeMap;
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use bevy::animation::AnimationPlugin;
-use bevy::asset::AssetPlugin;
+use bevy::asset::io::AssetSourceBuilder;
+use bevy::asset::{AssetPlugin, LoadState};
 use bevy::ecs::schedule::{InternedSystemSet, ScheduleLabel, SingleThreadedExecutor};
 use bevy::image::ImagePlugin;
 use bevy::input::InputPlugin;
@@ -24,6 +33,7 @@ use bevy::mesh::MeshPlugin;
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use bevy::world_serialization::WorldSerializationPlugin;
+use bevy_walkthrough::gis::{BuildingInfo, City, GisSystems, ShapefileLoaderSettings};
 use bevy_walkthrough::lod::LodSystems;
 use bevy_walkthrough::lod::chain::ChainOptions;
 use bevy_walkthrough::prelude::*;
@@ -37,6 +47,10 @@ struct Options {
     frames: usize,
     lod: usize,
     agents: usize,
+    city: Option<PathBuf>,
+    rules: Option<String>,
+    crs: Option<String>,
+    cell: f32,
 }
 
 fn options() -> Result<Options, String> {
@@ -44,18 +58,23 @@ fn options() -> Result<Options, String> {
         frames: 300,
         lod: 10_000,
         agents: 1_000,
+        city: None,
+        rules: None,
+        crs: None,
+        cell: 1.0,
     };
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
-        let value: usize = args
-            .next()
-            .ok_or(format!("{arg} needs a value"))?
-            .parse()
-            .map_err(|e| format!("{arg}: {e}"))?;
+        let value = args.next().ok_or(format!("{arg} needs a value"))?;
+        let number = || value.parse().map_err(|e| format!("{arg}: {e}"));
         match arg.as_str() {
-            "--frames" => o.frames = value,
-            "--lod" => o.lod = value,
-            "--agents" => o.agents = value,
+            "--frames" => o.frames = number()?,
+            "--lod" => o.lod = number()?,
+            "--agents" => o.agents = number()?,
+            "--city" => o.city = Some(PathBuf::from(value)),
+            "--rules" => o.rules = Some(value),
+            "--crs" => o.crs = Some(value),
+            "--cell" => o.cell = value.parse().map_err(|e| format!("{arg}: {e}"))?,
             _ => return Err(format!("unknown argument {arg}")),
         }
     }
@@ -109,11 +128,22 @@ fn main() {
     let options = match options() {
         Ok(o) => o,
         Err(e) => {
-            eprintln!("{e}\nusage: bench_frame [--frames N] [--lod N] [--agents N]");
+            eprintln!(
+                "{e}\nusage: bench_frame [--frames N] [--lod N] [--agents N] [--city FILE.shp [--rules ASSET] [--crs CRS] [--cell M]]"
+            );
             std::process::exit(2);
         }
     };
     let mut app = App::new();
+    if let Some(city) = &options.city {
+        // The shapefile's folder as the `city://` asset source (before the asset plugin).
+        let dir = city.parent().and_then(|d| d.canonicalize().ok());
+        let dir = dir.unwrap_or_else(|| PathBuf::from("."));
+        app.register_asset_source(
+            "city",
+            AssetSourceBuilder::platform_default(&dir.to_string_lossy(), None),
+        );
+    }
     app.add_plugins((
         MinimalPlugins,
         TransformPlugin,
@@ -129,6 +159,7 @@ fn main() {
     ))
     .init_asset::<StandardMaterial>()
     .init_resource::<Timings>()
+    .insert_resource(Area(48.0))
     .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
         1.0 / 60.0,
     )))
@@ -152,6 +183,7 @@ fn main() {
         ("texturing", TexturingSystems::Spawn.intern()),
         ("texturing", TexturingSystems::Animate.intern()),
         ("lod", LodSystems::Generate.intern()),
+        ("gis", GisSystems::Select.intern()),
     ];
     time_chain(&mut app, Update, &update);
     let post_update = [
@@ -161,9 +193,24 @@ fn main() {
     time_chain(&mut app, PostUpdate, &post_update);
     app.finish();
     app.cleanup();
-    populate(&mut app, &options);
+    if options.city.is_some() {
+        populate_city(&mut app, &options);
+    } else {
+        populate(&mut app, &options);
+    }
     let setup = Instant::now();
-    while !ready(&app) {
+    let mut told = 0;
+    while !ready(&mut app, &options) {
+        if setup.elapsed().as_secs() >= told + 30 {
+            told = setup.elapsed().as_secs();
+            let world = app.world();
+            let lod = world.resource::<LodStats>();
+            let layers = world.resource::<RoamMap>().layers().len();
+            eprintln!(
+                "setup {told} s: LOD chains {} built, {} pending; nav map layers {layers}",
+                lod.generated, lod.pending
+            );
+        }
         if setup.elapsed() > Duration::from_secs(600) {
             eprintln!("LOD chains or the nav map not ready after 10 minutes");
             std::process::exit(1);
@@ -180,7 +227,12 @@ fn main() {
         frame_ms.push(start.elapsed().as_secs_f64() * 1e3);
         collect(app.world_mut());
     }
-    report(&app, &options, &frame_ms, setup_s);
+    let lod_entities = app
+        .world_mut()
+        .query_filtered::<(), With<AutoLod>>()
+        .iter(app.world())
+        .count();
+    report(&app, &options, lod_entities, &frame_ms, setup_s);
 }
 
 /// A 100 m floor, 200 boxes on it, `lod` LOD meshes in a grid and `agents` roaming agents.
@@ -236,21 +288,112 @@ fn populate(app: &mut App, options: &Options) {
     ));
 }
 
-/// Every LOD chain built and the nav map in place.
-fn ready(app: &App) -> bool {
+/// The city of `--city`, loading, and the camera; its agents come once it stands.
+fn populate_city(app: &mut App, options: &Options) {
+    let city = options.city.as_ref().expect("--city");
+    let file = city
+        .file_name()
+        .map_or(String::new(), |f| f.to_string_lossy().into());
+    let (rules, crs) = (options.rules.clone(), options.crs.clone());
+    let handle: Handle<City> = app
+        .world()
+        .resource::<AssetServer>()
+        .load_builder()
+        .with_settings(move |s: &mut ShapefileLoaderSettings| {
+            s.rules = rules.clone();
+            s.crs = crs.clone();
+            s.ground = true;
+        })
+        .load(format!("city://{file}"));
+    let world = app.world_mut();
+    world.insert_resource(RoamSettings {
+        cell_size: options.cell,
+        ..default()
+    });
+    world.insert_resource(CityHandle(handle));
+    world.spawn((
+        Camera3d::default(),
+        Transform::from_xyz(0.0, 1.7, 0.0),
+        WalkCamera::default(),
+    ));
+}
+
+/// The `--city` being loaded.
+#[derive(Resource)]
+struct CityHandle(Handle<City>);
+
+/// Half the side of the square the agents walk in, metres around the origin.
+#[derive(Resource)]
+struct Area(f32);
+
+/// Every LOD chain built and the nav map in place; a `--city` is spawned, with its agents,
+/// once it has loaded (a failed load ends the run).
+fn ready(app: &mut App, options: &Options) -> bool {
+    if let Some(handle) = app
+        .world()
+        .get_resource::<CityHandle>()
+        .map(|h| h.0.clone())
+    {
+        let world = app.world_mut();
+        if let Some(LoadState::Failed(e)) = world.resource::<AssetServer>().get_load_state(&handle)
+        {
+            eprintln!("the city did not load: {e}");
+            std::process::exit(1);
+        }
+        let Some(city) = world.resource::<Assets<City>>().get(&handle) else {
+            return false;
+        };
+        let (scene, report) = (city.scene.clone(), city.report.clone());
+        eprintln!(
+            "city: {} buildings, {} triangles",
+            report.built, report.triangles
+        );
+        world.remove_resource::<CityHandle>();
+        world.spawn((WorldAssetRoot(scene), AutoLod::default()));
+        spawn_agents(world, options.agents);
+        return false;
+    }
     let world = app.world();
     let lod = world.resource::<LodStats>();
     lod.pending == 0 && lod.generated > 0 && !world.resource::<RoamMap>().layers().is_empty()
 }
 
-/// A new random target for an agent that arrived.
-fn walk_on(arrived: On<Arrived>, mut agents: Query<&mut Roam>, mut rng: Local<Option<Lcg>>) {
+/// `n` agents on random ground of the city's nav map, each walking to another such place.
+fn spawn_agents(world: &mut World, n: usize) {
+    // The city's extent: 40 % of its span around the centre (inside its ground).
+    let span = world
+        .query_filtered::<&Transform, With<BuildingInfo>>()
+        .iter(world)
+        .fold(0.0f32, |m, t| {
+            m.max(t.translation.x.abs()).max(t.translation.z.abs())
+        });
+    let half = (span * 0.8).max(10.0);
+    world.insert_resource(Area(half));
+    let mut rng = Lcg(5);
+    for _ in 0..n {
+        let from = Vec3::new(rng.range(-half, half), 0.0, rng.range(-half, half));
+        let to = Vec3::new(rng.range(-half, half), 0.0, rng.range(-half, half));
+        world.spawn((
+            Transform::from_translation(from),
+            Roam::to(to).with_speed(1.5),
+        ));
+    }
+}
+
+/// A new random target for an agent that arrived (or found no way).
+fn walk_on(
+    arrived: On<Arrived>,
+    mut agents: Query<&mut Roam>,
+    area: Res<Area>,
+    mut rng: Local<Option<Lcg>>,
+) {
     let rng = rng.get_or_insert(Lcg(11));
+    let half = area.0;
     if let Ok(mut roam) = agents.get_mut(arrived.entity) {
         roam.target = Some(Vec3::new(
-            rng.range(-48.0, 48.0),
+            rng.range(-half, half),
             0.0,
-            rng.range(-48.0, 48.0),
+            rng.range(-half, half),
         ));
     }
 }
@@ -262,7 +405,7 @@ fn collect(world: &mut World) {
     if !t.measuring {
         return;
     }
-    for name in ["roam", "lod", "rig", "walk", "texturing", "scene"] {
+    for name in ["roam", "lod", "rig", "walk", "texturing", "scene", "gis"] {
         let ms = frame.get(name).map_or(0.0, |d| d.as_secs_f64() * 1e3);
         t.frames.entry(name).or_default().push(ms);
     }
@@ -279,7 +422,7 @@ fn summary(values: &[f64]) -> (f64, f64) {
     (values.iter().sum::<f64>() / values.len() as f64, p95)
 }
 
-fn report(app: &App, options: &Options, frame_ms: &[f64], setup_s: f64) {
+fn report(app: &App, options: &Options, lod_entities: usize, frame_ms: &[f64], setup_s: f64) {
     let timings = app.world().resource::<Timings>();
     let n = frame_ms.len();
     let crate_ms: Vec<f64> = (0..n)
@@ -298,8 +441,15 @@ fn report(app: &App, options: &Options, frame_ms: &[f64], setup_s: f64) {
     let stats = app.world().resource::<RoamStats>();
     let lod = app.world().resource::<LodStats>();
     println!(
-        "{{\"frames\": {n}, \"lod_entities\": {}, \"lod_generated\": {}, \"agents\": {}, \"plans\": {}, \"setup_s\": {setup_s:.1}, \"frame\": {{\"mean_ms\": {frame_mean:.4}, \"p95_ms\": {frame_p95:.4}}}, \"crate\": {{\"mean_ms\": {crate_mean:.4}, \"p95_ms\": {crate_p95:.4}}}, \"crate_fraction\": {:.3}, \"sets\": {{{}}}}}",
-        options.lod,
+        "{{\"city\": {}, \"frames\": {n}, \"lod_entities\": {}, \"lod_generated\": {}, \"agents\": {}, \"plans\": {}, \"setup_s\": {setup_s:.1}, \"frame\": {{\"mean_ms\": {frame_mean:.4}, \"p95_ms\": {frame_p95:.4}}}, \"crate\": {{\"mean_ms\": {crate_mean:.4}, \"p95_ms\": {crate_p95:.4}}}, \"crate_fraction\": {:.3}, \"sets\": {{{}}}}}",
+        options
+            .city
+            .as_ref()
+            .map_or("null".to_string(), |c| format!(
+                "{:?}",
+                c.display().to_string()
+            )),
+        lod_entities,
         lod.generated,
         options.agents,
         stats.plans,

@@ -102,11 +102,24 @@ pub struct SelectedBuilding(pub Option<Entity>);
 pub fn select_buildings(
     mut clicks: MessageReader<Pointer<Click>>,
     buildings: Query<(), With<BuildingInfo>>,
+    parents: Query<&ChildOf>,
     mut selected: ResMut<SelectedBuilding>,
 ) {
     for click in clicks.read() {
-        if click.event.button == PointerButton::Primary && buildings.contains(click.entity) {
-            selected.0 = Some(click.entity);
+        if click.event.button != PointerButton::Primary {
+            continue;
+        }
+        // The building itself, or the building a part of it (a facade's roof) belongs to.
+        let mut hit = Some(click.entity);
+        for _ in 0..3 {
+            match hit {
+                Some(e) if buildings.contains(e) => {
+                    selected.0 = Some(e);
+                    break;
+                }
+                Some(e) => hit = parents.get(e).ok().map(ChildOf::parent),
+                None => break,
+            }
         }
     }
 }

@@ -1,7 +1,8 @@
 //! The `.shp` [`AssetLoader`] (paper III.B): a shapefile and its sidecars (`.shx`, `.dbf`,
 //! `.cpg`, `.prj`, read beside it) → a [`City`] with a labelled `WorldAsset` (`Scene0`) of
 //! white-model buildings, one mesh (`Building{i}`) per building and one material
-//! (`Material{c}`) per rule class, all built by the pure pipeline in `gis::city`.
+//! (`Material{c}`, `Facade{c}` for a facade texture) per rule class (see `gis/scene.rs`), all
+//! built by the pure pipeline in `gis::city`.
 //!
 //! Each building entity carries its attributes ([`BuildingInfo`]) and is a `RoamObstacle`;
 //! the ground under the city is a `RoamGround` plane, so roaming agents walk the streets.
@@ -11,18 +12,16 @@
 use std::io::Cursor;
 
 use bevy::asset::io::Reader;
-use bevy::asset::{AssetLoader, AssetPath, LoadContext, RenderAssetUsages};
+use bevy::asset::{AssetLoader, AssetPath, LoadContext};
 use bevy::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::building::{BuildingInfo, CityRoot};
-use super::city::{CityError, CityOptions, CityReport, PlacedBuilding, for_each_building};
-use super::crs::{Crs, CrsError, enu_to_y_up};
+use super::city::{CityError, CityOptions, CityReport, for_each_building};
+use super::crs::{Crs, CrsError};
 use super::read::{Shapefile, Sources};
 use super::rules::Rules;
 use super::rules_asset::{RulesLoadError, parse_rules};
-use crate::mesh::bevy_mesh;
-use crate::roam::{RoamGround, RoamObstacle};
+use super::scene::CityParts;
 
 /// Settings of the `.shp` loader (per file in a `.meta` file, or with
 /// `AssetServer::load_builder().with_settings(…)`).
@@ -43,7 +42,8 @@ pub struct ShapefileLoaderSettings {
 pub struct City {
     /// The buildings (`Scene0`): spawn with `WorldAssetRoot`.
     pub scene: Handle<WorldAsset>,
-    /// Building meshes, in record order of the buildings built.
+    /// Building meshes, in record order of the buildings built (a building of a facade class
+    /// has two: its walls, then its roof and floor).
     pub meshes: Vec<Handle<Mesh>>,
     /// What was read, repaired, skipped and built.
     pub report: CityReport,
@@ -101,6 +101,7 @@ impl AssetLoader for ShapefileLoader {
         let sources = sidecars(load_context, Cursor::new(shp)).await;
         let mut file = Shapefile::from_sources(sources).map_err(CityError::from)?;
         let mut parts = CityParts::new(&options.rules);
+        parts.load_facades(load_context).await;
         let (frame, report) = for_each_building(&mut file, &options, &|_| None, |b| {
             parts.add(b);
         })?;
@@ -177,117 +178,4 @@ async fn sidecars(
     sources.cpg = read("cpg").await.map(text);
     sources.prj = read("prj").await.map(text);
     sources
-}
-
-/// The buildings gathered for the scene world.
-struct CityParts {
-    buildings: Vec<PlacedBuilding>,
-    classes: Vec<(String, [f32; 4])>,
-}
-
-impl CityParts {
-    fn new(rules: &Rules) -> Self {
-        let mut classes = vec![("default".to_string(), rules.default_style.color)];
-        classes.extend(
-            rules
-                .classes
-                .iter()
-                .map(|c| (c.name.clone(), c.style.color)),
-        );
-        Self {
-            buildings: Vec::new(),
-            classes,
-        }
-    }
-
-    fn add(&mut self, building: PlacedBuilding) {
-        self.buildings.push(building);
-    }
-
-    /// Labels the meshes and materials and builds the scene world.
-    fn finish(
-        self,
-        load_context: &mut LoadContext<'_>,
-        ground: bool,
-    ) -> (Handle<WorldAsset>, Vec<Handle<Mesh>>) {
-        let materials: Vec<Handle<StandardMaterial>> = self
-            .classes
-            .iter()
-            .enumerate()
-            .map(|(i, (_, [r, g, b, a]))| {
-                let material = StandardMaterial {
-                    base_color: Color::linear_rgba(*r, *g, *b, *a),
-                    perceptual_roughness: 0.85,
-                    ..default()
-                };
-                load_context.add_labeled_asset(format!("Material{i}"), material)
-            })
-            .collect();
-        let mut world = World::default();
-        let root = world
-            .spawn((
-                Name::new(load_context.path().to_string()),
-                CityRoot,
-                Transform::default(),
-                Visibility::default(),
-            ))
-            .id();
-        let mut meshes = Vec::with_capacity(self.buildings.len());
-        let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-        for (i, b) in self.buildings.into_iter().enumerate() {
-            let at = enu_to_y_up(b.anchor);
-            if let Some((l, h)) = b.mesh.bounds() {
-                (lo, hi) = (lo.min(at + l), hi.max(at + h));
-            }
-            let class = b.decision.class.map_or(0, |c| c + 1);
-            let mesh = bevy_mesh(&b.mesh, RenderAssetUsages::default());
-            let mesh = load_context.add_labeled_asset(format!("Building{i}"), mesh);
-            let info = BuildingInfo::new(&b, self.classes[class].0.clone());
-            world.spawn((
-                Name::new(format!("building {}", b.record)),
-                info,
-                Mesh3d(mesh.clone()),
-                MeshMaterial3d(materials[class].clone()),
-                Transform::from_translation(at),
-                RoamObstacle,
-                ChildOf(root),
-            ));
-            meshes.push(mesh);
-        }
-        if ground && lo.x.is_finite() {
-            spawn_ground(&mut world, load_context, root, lo, hi);
-        }
-        let scene = load_context.add_labeled_asset("Scene0".to_string(), WorldAsset::new(world));
-        (scene, meshes)
-    }
-}
-
-/// A `RoamGround` plane under the city, 30 m beyond its buildings on every side.
-fn spawn_ground(
-    world: &mut World,
-    load_context: &mut LoadContext<'_>,
-    root: Entity,
-    lo: Vec3,
-    hi: Vec3,
-) {
-    let size = Vec2::new(hi.x - lo.x, hi.z - lo.z) + Vec2::splat(60.0);
-    let centre = Vec3::new((lo.x + hi.x) / 2.0, lo.y.min(0.0), (lo.z + hi.z) / 2.0);
-    let mesh = Plane3d::default().mesh().size(size.x, size.y).build();
-    let mesh = load_context.add_labeled_asset("Ground".to_string(), mesh);
-    let material = load_context.add_labeled_asset(
-        "GroundMaterial".to_string(),
-        StandardMaterial {
-            base_color: Color::srgb(0.36, 0.38, 0.37),
-            perceptual_roughness: 0.95,
-            ..default()
-        },
-    );
-    world.spawn((
-        Name::new("ground"),
-        Mesh3d(mesh),
-        MeshMaterial3d(material),
-        Transform::from_translation(centre),
-        RoamGround,
-        ChildOf(root),
-    ));
 }

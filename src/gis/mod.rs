@@ -9,6 +9,7 @@ pub(crate) mod core;
 mod loader;
 mod plugin;
 mod rules_asset;
+mod scene;
 
 pub use self::core::{
     Attributes, Footprint, Polygon, Value, city, crs, elevation, extrude, read, rules, synthetic,

@@ -49,9 +49,11 @@ impl Plugin for GisPlugin {
             .register_type::<CityRoot>()
             .register_type::<BuildingInfo>()
             .register_type::<SelectedBuilding>()
-            // A city's scene holds these; registered here so it spawns without RoamPlugin.
+            // A city's scene holds these; registered here so it spawns without RoamPlugin
+            // or Bevy's PbrPlugin (headless apps).
             .register_type::<RoamGround>()
-            .register_type::<RoamObstacle>();
+            .register_type::<RoamObstacle>()
+            .register_type::<MeshMaterial3d<StandardMaterial>>();
         if app.world().contains_resource::<Messages<Pointer<Click>>>() {
             app.add_systems(Update, select_buildings.in_set(GisSystems::Select));
         }

@@ -22,12 +22,13 @@
 //! One task runs at a time; changes that arrive meanwhile are queued.
 
 use std::collections::BTreeMap;
+use std::hash::BuildHasher;
 use std::sync::Arc;
 use std::time::Instant;
 
-use bevy::asset::AssetId;
 use bevy::ecs::system::SystemParam;
 use bevy::math::Affine3A;
+use bevy::platform::hash::FixedHasher;
 use bevy::prelude::*;
 use bevy::tasks::{AsyncComputeTaskPool, Task, block_on, poll_once};
 
@@ -143,11 +144,14 @@ impl RoamMap {
 }
 
 /// The meshes found under one marked entity and their world-space triangles.
-#[derive(Default)]
 struct Source {
-    signature: Vec<(Entity, AssetId<Mesh>, bool, [u32; 12])>,
+    /// [`Marked::digest`] when the triangles were read.
+    digest: u64,
     triangles: Vec<Triangle>,
 }
+
+/// The digest of an entity with no mesh on or under it.
+const EMPTY_DIGEST: u64 = 0xcbf2_9ce4_8422_2325;
 
 /// A finished task.
 enum Done {
@@ -176,6 +180,42 @@ pub(super) struct Marked<'w, 's> {
 }
 
 impl Marked<'_, '_> {
+    /// The mesh entities on and under `root`, generated LOD levels aside.
+    fn mesh_nodes(&self, root: Entity) -> impl Iterator<Item = (Entity, &Mesh3d)> + '_ {
+        std::iter::once(root)
+            .chain(self.children.iter_descendants(root))
+            .filter(|&e| !self.lod_levels.contains(e))
+            .filter_map(|e| Some((e, self.nodes.get(e).ok()?)))
+    }
+
+    /// A digest (FxHash-style) of what `root`'s triangles depend on: each mesh entity under it, its
+    /// mesh, whether that is loaded, and its world transform's bits. Cheap enough for every
+    /// frame and every obstacle (no allocation); the triangles are re-read when it changes.
+    fn digest(&self, root: Entity) -> u64 {
+        let mut h = EMPTY_DIGEST;
+        let mut mix = |v: u64| h = (h.rotate_left(5) ^ v).wrapping_mul(0x517c_c1b7_2722_0a95);
+        for (e, mesh) in self.mesh_nodes(root) {
+            mix(e.to_bits());
+            mix(self.meshes.contains(&mesh.0) as u64);
+            mix(FixedHasher.hash_one(mesh.0.id()));
+            for bits in self.world(e).to_cols_array().map(f32::to_bits) {
+                mix(u64::from(bits));
+            }
+        }
+        h
+    }
+
+    /// The world-space triangles of the loaded meshes on and under `root`.
+    fn triangles(&self, root: Entity) -> Vec<Triangle> {
+        let mut out = Vec::new();
+        for (e, mesh) in self.mesh_nodes(root) {
+            if let Some(mesh) = self.meshes.get(&mesh.0) {
+                mesh_triangles(mesh, &self.world(e), &mut out);
+            }
+        }
+        out
+    }
+
     /// The world transform of `e` from the `Transform`s up its hierarchy: right in the frame
     /// an entity is spawned or moved, before `GlobalTransform` is propagated.
     fn world(&self, mut e: Entity) -> Affine3A {
@@ -204,10 +244,8 @@ pub(super) fn update_map(
     agents: Query<&Roam>,
 ) {
     let map = &mut *map;
-    let ground_moved = refresh(&mut map.ground, marked.grounds.iter(), |e| scan(e, &marked));
-    let obstacles_moved = refresh(&mut map.obstacles, marked.obstacles.iter(), |e| {
-        scan(e, &marked)
-    });
+    let ground_moved = refresh(&mut map.ground, marked.grounds.iter(), &marked);
+    let obstacles_moved = refresh(&mut map.obstacles, marked.obstacles.iter(), &marked);
     if !ground_moved.is_empty() {
         map.ground_all = Arc::new(flatten(&map.ground));
     }
@@ -236,26 +274,31 @@ pub(super) fn update_map(
     }
 }
 
-/// Re-reads the triangles of every marked entity whose meshes changed; returns the
-/// (old, new) triangles of each, a removed entity giving no new ones.
+/// Re-reads the triangles of every marked entity whose meshes changed (by its
+/// [`Signature`]); returns the (old, new) triangles of each, a removed entity giving no new
+/// ones.
 fn refresh(
     sources: &mut BTreeMap<Entity, Source>,
     roots: impl Iterator<Item = Entity>,
-    scan: impl Fn(Entity) -> Source,
+    marked: &Marked,
 ) -> Vec<(Vec<Triangle>, Vec<Triangle>)> {
     let mut changed = Vec::new();
     let mut live: Vec<Entity> = roots.collect();
     live.sort();
     for &root in &live {
-        let fresh = scan(root);
+        let digest = marked.digest(root);
         let previous = match sources.get(&root) {
-            Some(old) if old.signature == fresh.signature => continue,
+            Some(old) if old.digest == digest => continue,
             Some(_) => sources
                 .remove(&root)
                 .map(|s| s.triangles)
                 .unwrap_or_default(),
-            None if fresh.triangles.is_empty() && fresh.signature.is_empty() => continue,
+            None if digest == EMPTY_DIGEST => continue,
             None => Vec::new(),
+        };
+        let fresh = Source {
+            triangles: marked.triangles(root),
+            digest,
         };
         changed.push((previous, fresh.triangles.clone()));
         sources.insert(root, fresh);
@@ -270,30 +313,6 @@ fn refresh(
         changed.push((old.triangles, Vec::new()));
     }
     changed
-}
-
-/// The meshes on and under `root` (LOD levels aside) with their triangles in world space.
-fn scan(root: Entity, marked: &Marked) -> Source {
-    let mut source = Source::default();
-    let under = marked.children.iter_descendants(root);
-    for e in std::iter::once(root).chain(under) {
-        let Ok(mesh) = marked.nodes.get(e) else {
-            continue;
-        };
-        if marked.lod_levels.contains(e) {
-            continue;
-        }
-        let affine = marked.world(e);
-        let loaded = marked.meshes.get(&mesh.0);
-        let bits = affine.to_cols_array().map(f32::to_bits);
-        source
-            .signature
-            .push((e, mesh.0.id(), loaded.is_some(), bits));
-        if let Some(mesh) = loaded {
-            mesh_triangles(mesh, &affine, &mut source.triangles);
-        }
-    }
-    source
 }
 
 /// Appends a triangle-list mesh's triangles in world space; other topologies, meshes

@@ -133,9 +133,12 @@ fn a_shapefile_loads_as_a_city_scene_of_obstacles_on_roamable_ground() {
         dir.join("city.rules.ron"),
         r#"(height: (field: "height", unit: Metre),
             classes: [(name: "tall", when: [AtLeast(field: "height", value: 30.0)],
-                       style: (color: (0.6, 0.7, 0.9, 1.0)))])"#,
+                       style: (color: (0.6, 0.7, 0.9, 1.0), texture: "facade.png"))])"#,
     )
     .unwrap();
+    let facade =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/textures/facade.png");
+    std::fs::copy(facade, dir.join("facade.png")).unwrap();
     let mut app = crate::app::headless_with(&dir, (GisPlugin, RoamPlugin));
     let server = app.world().resource::<AssetServer>().clone();
     let city: Handle<City> = server
@@ -158,7 +161,11 @@ fn a_shapefile_loads_as_a_city_scene_of_obstacles_on_roamable_ground() {
         .clone();
     {
         let c = app.world().resource::<Assets<City>>().get(&city).unwrap();
-        assert_eq!((c.report.built, c.meshes.len()), (n, n));
+        // A facade building has a second mesh, its roof.
+        let tall = synthetic::footprints(n, 9)
+            .filter(|f| f.attributes.get("height").and_then(Value::as_f64) >= Some(30.0))
+            .count();
+        assert_eq!((c.report.built, c.meshes.len()), (n, n + tall));
     }
     app.world_mut().spawn(WorldAssetRoot(scene));
     let built = |w: &mut World| w.query::<&BuildingInfo>().iter(w).count();
@@ -183,6 +190,7 @@ fn a_shapefile_loads_as_a_city_scene_of_obstacles_on_roamable_ground() {
         tall += usize::from(info.class == "tall");
     }
     assert!(tall > 0 && tall < n);
+    check_facades(world, tall);
     assert_eq!(
         world
             .query_filtered::<(), With<RoamGround>>()
@@ -197,4 +205,61 @@ fn a_shapefile_loads_as_a_city_scene_of_obstacles_on_roamable_ground() {
     let map = app.world().resource::<RoamMap>();
     let blocked = map.stats().blocked;
     assert!(blocked > 0 && blocked < map.stats().width as usize * map.stats().height as usize);
+}
+
+/// Buildings of a class with a facade texture: walls (vertical faces only) with the textured
+/// material, roofs (upward faces) plain on a child; the others one plain mesh of both.
+fn check_facades(world: &mut bevy::prelude::World, textured: usize) {
+    use bevy::prelude::*;
+    use bevy_walkthrough::gis::BuildingInfo;
+    use bevy_walkthrough::mesh::mesh_data;
+
+    let mut buildings = world.query::<(
+        &BuildingInfo,
+        &Mesh3d,
+        &MeshMaterial3d<StandardMaterial>,
+        Option<&Children>,
+    )>();
+    let mut parts = Vec::new();
+    for (info, mesh, material, children) in buildings.iter(world) {
+        let roof = children.and_then(|c| c.first().copied());
+        parts.push((info.class.clone(), mesh.0.clone(), material.0.clone(), roof));
+    }
+    let (meshes, materials, images) = (
+        world.resource::<Assets<Mesh>>(),
+        world.resource::<Assets<StandardMaterial>>(),
+        world.resource::<Assets<Image>>(),
+    );
+    let normals_y = |h: &Handle<Mesh>| -> Vec<f32> {
+        let m = mesh_data(meshes.get(h).unwrap()).unwrap();
+        m.normals.iter().map(|n| n.y).collect()
+    };
+    let mut seen = 0;
+    for (class, mesh, material, roof) in parts {
+        let texture = materials.get(&material).unwrap().base_color_texture.clone();
+        let textured_material = texture.is_some();
+        if let Some(texture) = texture {
+            // The 128 px facade, mipmapped down to 1 px.
+            let image = images
+                .get(&texture)
+                .expect("the facade image is a sub-asset");
+            assert_eq!(image.texture_descriptor.mip_level_count, 8);
+        }
+        let ys = normals_y(&mesh);
+        if class == "tall" {
+            seen += 1;
+            assert!(textured_material, "a facade class has a textured material");
+            assert!(ys.iter().all(|y| y.abs() < 1e-4), "walls only");
+            let roof = world.get::<Mesh3d>(roof.expect("a roof child")).unwrap();
+            let roof_ys = normals_y(&roof.0);
+            assert!(
+                !roof_ys.is_empty() && roof_ys.iter().all(|y| *y > 0.5),
+                "roofs only"
+            );
+        } else {
+            assert!(!textured_material && roof.is_none());
+            assert!(ys.iter().any(|y| y.abs() < 1e-4) && ys.iter().any(|y| *y > 0.5));
+        }
+    }
+    assert_eq!(seen, textured);
 }

@@ -236,6 +236,61 @@ impl MeshData {
         self.indices.extend(other.indices.iter().map(|i| i + base));
     }
 
+    /// The triangles whose material (`triangle_materials`, 0 when absent) `keep` accepts,
+    /// with only the vertices they use (in first-use order) and every attribute; triangles
+    /// with an index out of range are left out.
+    /// ```
+    /// use bevy_walkthrough::mesh::MeshData;
+    /// use glam::Vec3;
+    /// let quad = MeshData {
+    ///     positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::ONE],
+    ///     indices: vec![0, 1, 2, 2, 1, 3],
+    ///     triangle_materials: vec![0, 1],
+    ///     ..Default::default()
+    /// };
+    /// let second = quad.filter_triangles(|m| m == 1);
+    /// assert_eq!(second.positions, [Vec3::Y, Vec3::X, Vec3::ONE]);
+    /// assert_eq!((second.indices, second.triangle_materials), (vec![0, 1, 2], vec![1]));
+    /// ```
+    pub fn filter_triangles(&self, keep: impl Fn(u32) -> bool) -> MeshData {
+        let mut out = MeshData::default();
+        let mut remap = vec![u32::MAX; self.vertex_count()];
+        let material = |t: usize| self.triangle_materials.get(t).copied().unwrap_or(0);
+        for (t, corners) in self.indices.chunks_exact(3).enumerate() {
+            if !keep(material(t)) || corners.iter().any(|&i| i as usize >= remap.len()) {
+                continue;
+            }
+            for &i in corners {
+                let i = i as usize;
+                if remap[i] == u32::MAX {
+                    remap[i] = out.positions.len() as u32;
+                    out.push_vertex_of(self, i);
+                }
+                out.indices.push(remap[i]);
+            }
+            if !self.triangle_materials.is_empty() {
+                out.triangle_materials.push(material(t));
+            }
+        }
+        out
+    }
+
+    /// Copies vertex `i` of `from`, with the attributes `from` has.
+    fn push_vertex_of(&mut self, from: &MeshData, i: usize) {
+        fn copy<T: Copy>(to: &mut Vec<T>, from: &[T], i: usize) {
+            if let Some(v) = from.get(i) {
+                to.push(*v);
+            }
+        }
+        copy(&mut self.positions, &from.positions, i);
+        copy(&mut self.normals, &from.normals, i);
+        copy(&mut self.uvs, &from.uvs, i);
+        copy(&mut self.tangents, &from.tangents, i);
+        copy(&mut self.colors, &from.colors, i);
+        copy(&mut self.joint_indices, &from.joint_indices, i);
+        copy(&mut self.joint_weights, &from.joint_weights, i);
+    }
+
     /// Transforms positions, normals (inverse transpose) and tangents by `m`; a mirroring
     /// transform also flips the winding and the tangent handedness.
     /// ```
