@@ -116,44 +116,9 @@ impl CityParts {
                 ))
                 .id();
             let label = format!("Building{i}");
-            let ClassMaterials { plain, facade } = &materials[class];
-            if let Some(facade) = facade {
-                let walls = b.mesh.filter_triangles(|p| p == Part::Wall as u32);
-                let rest = b.mesh.filter_triangles(|p| p != Part::Wall as u32);
-                let roof = world
-                    .spawn((
-                        Name::new("roof"),
-                        Transform::default(),
-                        RoamObstacle,
-                        ChildOf(building),
-                    ))
-                    .id();
-                meshes.push(draw(
-                    &mut world,
-                    load_context,
-                    building,
-                    label.clone(),
-                    &walls,
-                    facade,
-                ));
-                meshes.push(draw(
-                    &mut world,
-                    load_context,
-                    roof,
-                    label + "Roof",
-                    &rest,
-                    plain,
-                ));
-            } else {
-                meshes.push(draw(
-                    &mut world,
-                    load_context,
-                    building,
-                    label,
-                    &b.mesh,
-                    plain,
-                ));
-            }
+            let class = &materials[class];
+            let drawn = draw_building(&mut world, load_context, building, label, &b.mesh, class);
+            meshes.extend(drawn);
         }
         if ground && lo.x.is_finite() {
             spawn_ground(&mut world, load_context, root, lo, hi);
@@ -161,6 +126,32 @@ impl CityParts {
         let scene = load_context.add_labeled_asset("Scene0".to_string(), WorldAsset::new(world));
         (scene, meshes)
     }
+}
+
+/// Draws a building: one mesh with the plain material, or, for a facade class, its walls with
+/// the facade material and its roof and floor on a child (inside the building's obstacle,
+/// so not one itself) with the plain one. Returns the meshes.
+fn draw_building(
+    world: &mut World,
+    load_context: &mut LoadContext<'_>,
+    building: Entity,
+    label: String,
+    mesh: &MeshData,
+    materials: &ClassMaterials,
+) -> Vec<Handle<Mesh>> {
+    let ClassMaterials { plain, facade } = materials;
+    let Some(facade) = facade else {
+        return vec![draw(world, load_context, building, label, mesh, plain)];
+    };
+    let walls = mesh.filter_triangles(|p| p == Part::Wall as u32);
+    let rest = mesh.filter_triangles(|p| p != Part::Wall as u32);
+    let roof = world
+        .spawn((Name::new("roof"), Transform::default(), ChildOf(building)))
+        .id();
+    vec![
+        draw(world, load_context, building, label.clone(), &walls, facade),
+        draw(world, load_context, roof, label + "Roof", &rest, plain),
+    ]
 }
 
 /// Gives `entity` the labelled mesh of `mesh` and `material`; returns the mesh.
