@@ -4,9 +4,9 @@
 //! and a `RoamGround` plane under it all.
 //!
 //! A class whose style names a facade texture gets it on its walls (`Facade{c}` with the
-//! mipmapped `FacadeTexture{c}`, repeated once per storey by the extruder's wall UVs, tinted
-//! by the class colour); its roofs and floors stay plain, as a child entity
-//! (`Building{i}Roof`) of the building.
+//! mipmapped `FacadeTexture{t}`, one per distinct texture), repeated once per storey by the
+//! extruder's wall UVs and tinted by the class colour; its roofs and floors stay plain, as a
+//! child entity (`Building{i}Roof`) of the building.
 
 use bevy::asset::{AssetPath, LoadContext, RenderAssetUsages};
 use bevy::prelude::*;
@@ -26,8 +26,9 @@ use crate::texturing::textures::TexelEncoding;
 pub(super) struct CityParts {
     buildings: Vec<PlacedBuilding>,
     classes: Vec<(String, Style)>,
-    /// Each class's facade texture, decoded and mipmapped (see [`facade_image`]).
-    facades: Vec<Option<Image>>,
+    /// The distinct facade textures the classes name, by path, decoded and mipmapped (see
+    /// [`facade_image`]); read once however many classes share one.
+    facades: Vec<(String, Image)>,
 }
 
 /// A class's materials: the plain one, and the facade one when it has a texture.
@@ -48,7 +49,7 @@ impl CityParts {
         );
         Self {
             buildings: Vec::new(),
-            facades: vec![None; classes.len()],
+            facades: Vec::new(),
             classes,
         }
     }
@@ -57,14 +58,19 @@ impl CityParts {
     /// dependency, so editing it reloads the city); one that cannot be read or decoded is
     /// warned about and its class keeps plain walls.
     pub(super) async fn load_facades(&mut self, load_context: &mut LoadContext<'_>) {
-        for (i, (name, style)) in self.classes.iter().enumerate() {
+        let mut tried = Vec::new();
+        for (name, style) in &self.classes {
             let Some(path) = &style.texture else { continue };
+            if tried.contains(&path) {
+                continue;
+            }
+            tried.push(path);
             let bytes = load_context
                 .read_asset_bytes(AssetPath::parse(path).clone_owned())
                 .await
                 .map_err(|e| e.to_string());
             match bytes.and_then(|b| facade_image(&b)) {
-                Ok(image) => self.facades[i] = Some(image),
+                Ok(image) => self.facades.push((path.clone(), image)),
                 Err(e) => warn!(
                     "{}: class {name}: facade texture {path}: {e}; plain walls",
                     load_context.path()
@@ -84,9 +90,21 @@ impl CityParts {
         load_context: &mut LoadContext<'_>,
         ground: bool,
     ) -> (Handle<WorldAsset>, Vec<Handle<Mesh>>) {
-        let materials: Vec<ClassMaterials> = (self.classes.iter().zip(self.facades))
-            .enumerate()
-            .map(|(i, ((_, style), facade))| class_materials(load_context, i, style, facade))
+        let textures: Vec<(String, Handle<Image>)> = (self.facades.into_iter().enumerate())
+            .map(|(t, (path, image))| {
+                (
+                    path,
+                    load_context.add_labeled_asset(format!("FacadeTexture{t}"), image),
+                )
+            })
+            .collect();
+        let materials: Vec<ClassMaterials> = (self.classes.iter().enumerate())
+            .map(|(i, (_, style))| {
+                let texture = textures
+                    .iter()
+                    .find(|(p, _)| Some(p) == style.texture.as_ref());
+                class_materials(load_context, i, style, texture.map(|(_, h)| h.clone()))
+            })
             .collect();
         let mut world = World::default();
         let root = world
@@ -171,12 +189,12 @@ fn draw(
 }
 
 /// The plain material of class `i` (its colour) and, with a facade texture, the facade
-/// material (the texture, `FacadeTexture{i}`, tinted by the colour).
+/// material (the texture tinted by the colour).
 fn class_materials(
     load_context: &mut LoadContext<'_>,
     i: usize,
     style: &Style,
-    facade: Option<Image>,
+    facade: Option<Handle<Image>>,
 ) -> ClassMaterials {
     let [r, g, b, a] = style.color;
     let base = StandardMaterial {
@@ -184,8 +202,7 @@ fn class_materials(
         perceptual_roughness: 0.85,
         ..default()
     };
-    let facade = facade.map(|image| {
-        let texture = load_context.add_labeled_asset(format!("FacadeTexture{i}"), image);
+    let facade = facade.map(|texture| {
         let material = StandardMaterial {
             base_color_texture: Some(texture),
             ..base.clone()
