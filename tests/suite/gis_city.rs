@@ -121,6 +121,7 @@ fn nyc_buildings_extrude_to_prisms_of_cap_area_times_height() {
 
 #[test]
 fn a_shapefile_loads_as_a_city_scene_of_obstacles_on_roamable_ground() {
+    use bevy::picking::events::{Click, Pointer};
     use bevy::prelude::*;
     use bevy::world_serialization::WorldAssetRoot;
     use bevy_walkthrough::gis::{BuildingInfo, City, GisPlugin, ShapefileLoaderSettings};
@@ -139,7 +140,11 @@ fn a_shapefile_loads_as_a_city_scene_of_obstacles_on_roamable_ground() {
     let facade =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/textures/facade.png");
     std::fs::copy(facade, dir.join("facade.png")).unwrap();
-    let mut app = crate::app::headless_with(&dir, (GisPlugin, RoamPlugin));
+    // Click messages before GisPlugin, as Bevy's picking would add them: selection is on.
+    let clicks = |app: &mut App| {
+        app.add_message::<Pointer<Click>>();
+    };
+    let mut app = crate::app::headless_with(&dir, (clicks, GisPlugin, RoamPlugin));
     let server = app.world().resource::<AssetServer>().clone();
     let city: Handle<City> = server
         .load_builder()
@@ -191,6 +196,8 @@ fn a_shapefile_loads_as_a_city_scene_of_obstacles_on_roamable_ground() {
     }
     assert!(tall > 0 && tall < n);
     check_facades(world, tall);
+    check_selection(&mut app);
+    let world = app.world_mut();
     assert_eq!(
         world
             .query_filtered::<(), With<RoamGround>>()
@@ -262,4 +269,59 @@ fn check_facades(world: &mut bevy::prelude::World, textured: usize) {
         }
     }
     assert_eq!(seen, textured);
+}
+
+/// A primary click on a facade building's roof (its child) selects the building; a secondary
+/// click on another building keeps that selection, a primary one moves it.
+fn check_selection(app: &mut bevy::prelude::App) {
+    use std::time::Duration;
+
+    use bevy::camera::NormalizedRenderTarget;
+    use bevy::picking::backend::HitData;
+    use bevy::picking::events::{Click, Pointer};
+    use bevy::picking::pointer::{Location, PointerButton, PointerId};
+    use bevy::prelude::*;
+    use bevy_walkthrough::gis::{BuildingInfo, SelectedBuilding};
+
+    let click = |entity: Entity, button: PointerButton| {
+        let location = Location {
+            target: NormalizedRenderTarget::None {
+                width: 1,
+                height: 1,
+            },
+            position: Vec2::ZERO,
+        };
+        let hit = HitData::new(Entity::PLACEHOLDER, 1.0, None, None);
+        let event = Click {
+            button,
+            hit,
+            duration: Duration::ZERO,
+            count: 1,
+        };
+        Pointer::new(PointerId::Mouse, location, event, entity)
+    };
+    let world = app.world_mut();
+    let mut buildings = world.query::<(Entity, &BuildingInfo, Option<&Children>)>();
+    let (mut facade, mut plain) = (None, None);
+    for (e, info, children) in buildings.iter(world) {
+        match children.and_then(|c| c.first().copied()) {
+            Some(roof) if info.class == "tall" => facade = Some((e, roof)),
+            None => plain = Some(e),
+            _ => {}
+        }
+    }
+    let ((building, roof), other) = (facade.unwrap(), plain.unwrap());
+    let selected = |app: &App| app.world().resource::<SelectedBuilding>().0;
+    app.world_mut()
+        .write_message(click(roof, PointerButton::Primary));
+    app.update();
+    assert_eq!(selected(app), Some(building), "the roof's building");
+    app.world_mut()
+        .write_message(click(other, PointerButton::Secondary));
+    app.update();
+    assert_eq!(selected(app), Some(building));
+    app.world_mut()
+        .write_message(click(other, PointerButton::Primary));
+    app.update();
+    assert_eq!(selected(app), Some(other));
 }
