@@ -36,6 +36,7 @@ pub mod rig;
 pub mod roam;
 pub mod scene;
 pub mod texturing;
+pub mod tiles;
 pub mod walk;
 
 use bevy::app::{PluginGroup, PluginGroupBuilder};

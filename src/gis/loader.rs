@@ -94,7 +94,7 @@ impl AssetLoader for ShapefileLoader {
         reader.read_to_end(&mut shp).await?;
         let options = CityOptions {
             rules: load_rules(settings, load_context).await?,
-            crs: settings.crs.as_deref().map(parse_crs).transpose()?,
+            crs: settings.crs.as_deref().map(Crs::parse).transpose()?,
             floor: settings.floor,
             ..Default::default()
         };
@@ -141,18 +141,6 @@ async fn load_rules(
         .await
         .map_err(|e| error(RulesLoadError::Io(std::io::Error::other(e.to_string()))))?;
     parse_rules(&bytes).map_err(error)
-}
-
-/// A coordinate system from WKT, a PROJ string or `EPSG:n`.
-fn parse_crs(text: &str) -> Result<Crs, CrsError> {
-    let text = text.trim();
-    if let Some(code) = text.strip_prefix("EPSG:").and_then(|c| c.parse().ok()) {
-        Crs::from_epsg(code)
-    } else if text.starts_with('+') {
-        Crs::from_proj(text)
-    } else {
-        Crs::from_wkt(text)
-    }
 }
 
 /// The `.shp` with whatever sidecars exist beside it (either letter case).

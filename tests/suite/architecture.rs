@@ -20,6 +20,7 @@ const KERNEL_DEPENDS: &[(&str, &[&str])] = &[
     ("rig", &["mesh"]),
     ("roam", &[]),
     ("walk", &[]),
+    ("tiles", &["mesh", "gis", "lod"]),
 ];
 
 const MAX_LINES: usize = 800;

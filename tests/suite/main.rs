@@ -15,4 +15,5 @@ mod rig;
 mod roam;
 mod scene;
 mod texturing;
+mod tiles;
 mod walk;

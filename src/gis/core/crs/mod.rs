@@ -151,6 +151,25 @@ pub fn supported_epsg_codes() -> &'static [(u32, u32)] {
 }
 
 impl Crs {
+    /// A CRS as a user writes it: `EPSG:n`, a PROJ string (starting with `+`) or WKT.
+    ///
+    /// ```
+    /// use bevy_walkthrough::gis::crs::Crs;
+    /// assert_eq!(Crs::parse("EPSG:4326").unwrap().epsg(), Some(4326));
+    /// assert!(!Crs::parse("+proj=utm +zone=33 +datum=WGS84").unwrap().is_geographic());
+    /// assert!(Crs::parse("nonsense").is_err());
+    /// ```
+    pub fn parse(text: &str) -> Result<Crs, CrsError> {
+        let text = text.trim();
+        if let Some(code) = text.strip_prefix("EPSG:").and_then(|c| c.parse().ok()) {
+            Crs::from_epsg(code)
+        } else if text.starts_with('+') {
+            Crs::from_proj(text)
+        } else {
+            Crs::from_wkt(text)
+        }
+    }
+
     /// The CRS of a `.prj` file: OGC WKT1, ESRI WKT1 (`GCS_…`, `D_…`, ESRI projection
     /// names) or WKT2, geographic or projected (compound and bound CRSs are read for their
     /// horizontal part and datum shift).

@@ -65,6 +65,12 @@ impl Bvh {
         self.tris.is_empty()
     }
 
+    /// Triangle `i` in the hierarchy's own order (the one [`Bvh::nearest_from`] leaves in
+    /// its hint).
+    pub fn triangle(&self, i: usize) -> Option<&[Vec3; 3]> {
+        self.tris.get(i)
+    }
+
     /// Squared distance and closest point on the surface, or `None` for an empty BVH.
     pub fn nearest(&self, p: Vec3) -> Option<(f32, Vec3)> {
         let mut hint = 0;

@@ -14,9 +14,13 @@
 //! 4. **Borders** ([`boundary_hausdorff`]): the same, between the border polylines (edges used
 //!    by one triangle after welding by position), sampled along their length.
 //!
+//! 5. **Bound** ([`hausdorff_bound`]): the one-sided Hausdorff distance bounded from both
+//!    sides, to a chosen tolerance, by branch and bound over the triangles instead of samples.
+//!
 //! Every distance is also given relative to the bounding-box diagonal of the reference mesh.
 
 mod border;
+mod bound;
 mod bvh;
 mod closest;
 mod reduce;
@@ -28,6 +32,7 @@ mod tests;
 use glam::Vec3;
 
 pub use border::{boundary_hausdorff, boundary_segments};
+pub use bound::{HausdorffBound, hausdorff_bound};
 pub use bvh::Bvh;
 pub use closest::{closest_on_triangle, point_triangle_distance2};
 pub use reduce::one_sided;
