@@ -7,7 +7,7 @@ use std::path::Path;
 use glam::{Affine3A, Mat4};
 
 use super::core::TilesError;
-use super::core::content::gltf_meshes;
+use super::core::content::{gltf_meshes, parse_gltf};
 use super::core::scene::{SceneItem, TileMaterial, TileScene};
 use crate::gis::core::{Attributes, Value};
 use crate::scene::core::three_ds::{self, NodeContent, SceneGraph, ThreeDsError, Z_UP_TO_Y_UP};
@@ -55,23 +55,21 @@ pub fn scene_from_3ds(bytes: &[u8], file: &str) -> Result<TileScene, ThreeDsErro
     Ok(scene)
 }
 
-/// A glTF scene (`.glb`, or `.gltf` with its buffers in files beside it): every triangle
+/// A glTF scene (`.glb`, or `.gltf` with its buffers in files beside it or in base64 data
+/// URIs): every triangle
 /// primitive of its default scene in world space, one feature per node (`name`, `file`),
 /// one material per distinct base colour (textures are not exported).
 pub fn scene_from_gltf(path: &Path) -> Result<TileScene, TilesError> {
     let bytes = std::fs::read(path).map_err(|e| TilesError::io(path, e))?;
-    let gltf = gltf::Gltf::from_slice(&bytes)
-        .map_err(|e| TilesError::Gltf(format!("{}: {e}", path.display())))?;
+    let gltf =
+        parse_gltf(&bytes).map_err(|e| TilesError::Gltf(format!("{}: {e}", path.display())))?;
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut buffers: Vec<Vec<u8>> = Vec::new();
     for buffer in gltf.document.buffers() {
         buffers.push(match buffer.source() {
             gltf::buffer::Source::Bin => gltf.blob.clone().unwrap_or_default(),
             gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => {
-                return Err(TilesError::Gltf(format!(
-                    "{}: embedded data URIs are not read; save it as .glb",
-                    path.display()
-                )));
+                data_uri(uri).map_err(|e| TilesError::Gltf(format!("{}: {e}", path.display())))?
             }
             gltf::buffer::Source::Uri(uri) => {
                 let file = dir.join(uri);
@@ -119,6 +117,18 @@ pub fn merge(into: &mut TileScene, other: TileScene) {
         i
     }));
     into.frame = into.frame.or(other.frame);
+}
+
+/// The bytes of a base64 `data:` URI.
+fn data_uri(uri: &str) -> Result<Vec<u8>, String> {
+    use base64::Engine;
+    let (head, data) = uri.split_once(',').ok_or("a data URI without a comma")?;
+    if !head.ends_with(";base64") {
+        return Err(format!("data URI {head}: only base64 is read"));
+    }
+    base64::engine::general_purpose::STANDARD
+        .decode(data)
+        .map_err(|e| format!("data URI: {e}"))
 }
 
 fn object_attributes(name: &str, file: &str) -> Attributes {

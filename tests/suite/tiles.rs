@@ -302,6 +302,35 @@ fn the_shipped_3ds_scene_exports_local_and_placed() {
 }
 
 #[test]
+fn the_shipped_gltf_fox_exports_each_node_as_a_feature() {
+    let path = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/models/Fox.glb"
+    ));
+    let scene = tiles::scene_from_gltf(path).unwrap();
+    assert!(!scene.features.is_empty() && scene.triangle_count() > 500);
+    let triangles = scene.triangle_count();
+    let dir = temp_dir("tiles_gltf");
+    let options = ExportOptions {
+        tiling: TilingOptions {
+            max_triangles: 200,
+            ..TilingOptions::default()
+        },
+        ..ExportOptions::default()
+    };
+    tiles::export(scene, &options, &dir, &mut |_| {}).unwrap();
+    let seen = check_tileset(&dir);
+    assert_eq!(seen.leaf_triangles, triangles);
+    assert!(seen.inner >= 1, "{seen:?}");
+    let broken = dir.join("broken.glb");
+    std::fs::write(&broken, b"glTF\x02\0\0\0garbage").unwrap();
+    assert!(matches!(
+        tiles::scene_from_gltf(&broken),
+        Err(TilesError::Gltf(_))
+    ));
+}
+
+#[test]
 fn an_export_replaces_its_own_output_and_nothing_else() {
     let (scene, dir) = synthetic_scene(20, "tiles_folders");
     let out = dir.join("out");
@@ -327,6 +356,17 @@ fn an_export_replaces_its_own_output_and_nothing_else() {
         ),
         Err(TilesError::Empty)
     ));
+}
+
+#[test]
+#[ignore = "needs ../shared/corpus"]
+fn every_corpus_gltf_reads_as_a_scene() {
+    for path in crate::corpus::files("gltf", |p| {
+        p.extension().is_some_and(|e| e == "glb" || e == "gltf")
+    }) {
+        let scene = tiles::scene_from_gltf(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert!(scene.triangle_count() > 0, "{}", path.display());
+    }
 }
 
 #[test]

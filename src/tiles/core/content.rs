@@ -345,7 +345,7 @@ pub fn shaded(mesh: &MeshData) -> MeshData {
 /// space (node transforms applied), y-up as written; each triangle's `triangle_materials`
 /// is its `_FEATURE_ID_0` (0 without one). Returns the mesh and the property-table rows.
 pub fn read_glb(bytes: &[u8]) -> Result<(MeshData, usize), TilesError> {
-    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| TilesError::Gltf(e.to_string()))?;
+    let gltf = parse_gltf(bytes)?;
     let blob = gltf.blob.as_deref().unwrap_or_default();
     let meshes = gltf_meshes(&gltf.document, &[blob])?;
     let mut out = MeshData::default();
@@ -359,6 +359,26 @@ pub fn read_glb(bytes: &[u8]) -> Result<(MeshData, usize), TilesError> {
         .and_then(|m| m["propertyTables"][0]["count"].as_u64())
         .unwrap_or(0) as usize;
     Ok((out, features))
+}
+
+/// Parses and validates a glTF (JSON or binary). The `gltf` crate panics on some broken files
+/// (an index past an empty array while validating); that is caught and becomes an error.
+pub fn parse_gltf(bytes: &[u8]) -> Result<gltf::Gltf, TilesError> {
+    guarded(|| gltf::Gltf::from_slice(bytes).map_err(|e| TilesError::Gltf(e.to_string())))
+}
+
+/// Runs `f`, turning a panic inside the `gltf` crate into an error.
+fn guarded<T>(f: impl FnOnce() -> Result<T, TilesError>) -> Result<T, TilesError> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|panic| {
+        let why = panic
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| panic.downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        Err(TilesError::Gltf(format!(
+            "the file is broken (the glTF reader failed: {why})"
+        )))
+    })
 }
 
 /// One primitive of a glTF scene in world space.
@@ -443,13 +463,10 @@ fn read_primitive(primitive: &gltf::Primitive, buffers: &[&[u8]]) -> Result<Mesh
         .attributes()
         .find(|(s, _)| *s == gltf::Semantic::Extras("FEATURE_ID_0".into()));
     if let Some((_, accessor)) = feature_attribute {
-        let ids: Vec<f32> =
-            gltf::accessor::Iter::<f32>::new(accessor, |b| buffers.get(b.index()).copied())
-                .ok_or_else(|| bad("_FEATURE_ID_0"))?
-                .collect();
+        let ids = feature_ids(accessor, buffers).ok_or_else(|| bad("_FEATURE_ID_0"))?;
         triangle_materials = indices
             .chunks_exact(3)
-            .map(|t| ids.get(t[0] as usize).map_or(0, |&x| x as u32))
+            .map(|t| ids.get(t[0] as usize).copied().unwrap_or(0))
             .collect();
     }
     let mut mesh = MeshData {
@@ -469,4 +486,104 @@ fn read_primitive(primitive: &gltf::Primitive, buffers: &[&[u8]]) -> Result<Mesh
     mesh.validate()
         .map_err(|e| TilesError::Gltf(format!("primitive {}: {e}", primitive.index())))?;
     Ok(mesh)
+}
+
+/// A feature-id attribute as integers (`FLOAT`, `UNSIGNED_BYTE` or `UNSIGNED_SHORT`, as
+/// `EXT_mesh_features` allows); `None` when it does not fit its buffer.
+fn feature_ids(accessor: gltf::Accessor, buffers: &[&[u8]]) -> Option<Vec<u32>> {
+    use gltf::accessor::{DataType, Iter};
+    let get = |b: gltf::Buffer| buffers.get(b.index()).copied();
+    Some(match accessor.data_type() {
+        DataType::F32 => Iter::<f32>::new(accessor, get)?.map(|x| x as u32).collect(),
+        DataType::U8 => Iter::<u8>::new(accessor, get)?.map(u32::from).collect(),
+        DataType::U16 => Iter::<u16>::new(accessor, get)?.map(u32::from).collect(),
+        _ => return None,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gis::core::Value;
+    use crate::tiles::core::scene::{SceneItem, TileMaterial};
+
+    fn two_boxes() -> (TileScene, MeshData) {
+        let mut scene = TileScene::new("building");
+        let m = scene.add_material(TileMaterial {
+            name: "white".into(),
+            color: [1.0; 4],
+            double_sided: false,
+        });
+        let mut content = MeshData::default();
+        for i in 0..2 {
+            let name = Value::Text(format!("b{i}"));
+            let f = scene.add_feature(crate::gis::core::Attributes(vec![("name".into(), name)]), m);
+            let mut mesh = crate::tiles::core::tiling::tests::unit_box();
+            mesh.positions
+                .iter_mut()
+                .for_each(|p| *p += Vec3::new(1000.0 + 3.0 * i as f32, 0.0, 0.0));
+            scene.items.push(SceneItem {
+                mesh,
+                feature: f,
+                keep_whole: true,
+            });
+        }
+        for i in 0..2u32 {
+            content.append(&scene.items[i as usize].mesh);
+        }
+        content.triangle_materials = (0..24).map(|t| t / 12).collect();
+        (scene, content)
+    }
+
+    #[test]
+    fn a_tile_round_trips_with_flat_normals_and_features() {
+        let (scene, content) = two_boxes();
+        let schema = Schema::infer(&scene.class, &scene.features);
+        let centre = Vec3::new(1002.0, 0.5, 0.5);
+        let (bytes, stats) = write_glb(&content, centre, &scene, &schema).unwrap();
+        // A box's 8 corners split into 3 normals each: 24 vertices per box.
+        assert_eq!(
+            (stats.triangles, stats.vertices, stats.features),
+            (24, 48, 2)
+        );
+        let (back, features) = read_glb(&bytes).unwrap();
+        assert_eq!(features, 2);
+        assert_eq!(back.triangle_materials, content.triangle_materials);
+        for (t, tri) in back.triangles().enumerate() {
+            let orig: Vec<[Vec3; 3]> = content.triangles().collect();
+            for k in 0..3 {
+                assert!(
+                    tri[k].distance(orig[t][k]) < 1e-4,
+                    "positions survive the centre shift"
+                );
+            }
+        }
+        assert!(
+            back.normals
+                .iter()
+                .all(|n| [n.x, n.y, n.z].iter().any(|c| c.abs() > 0.999))
+        );
+    }
+
+    #[test]
+    fn broken_tiles_are_errors_not_panics() {
+        let (scene, content) = two_boxes();
+        let schema = Schema::infer(&scene.class, &scene.features);
+        let (bytes, _) = write_glb(&content, Vec3::ZERO, &scene, &schema).unwrap();
+        for cut in (0..bytes.len()).step_by(7) {
+            assert!(read_glb(&bytes[..cut]).is_err() || cut >= bytes.len() - 4);
+        }
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..2000 {
+            let mut b = bytes.clone();
+            for _ in 0..4 {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                let at = (state % b.len() as u64) as usize;
+                b[at] ^= 1 << (state >> 60 & 7);
+            }
+            let _ = read_glb(&b);
+        }
+    }
 }

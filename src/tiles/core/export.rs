@@ -27,7 +27,7 @@ const PAD: f64 = 0.01;
 /// How to export.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ExportOptions {
-    /// The tile budgets; `hlod.max_triangles` follows `tiling.max_triangles`.
+    /// The tile budgets; `hlod.max_triangles` and `max_bytes` follow them.
     pub tiling: TilingOptions,
     /// How inner tiles are simplified and measured.
     pub hlod: HlodOptions,
@@ -98,6 +98,7 @@ pub fn export(
     prepare(out)?;
     let mut hlod = options.hlod;
     hlod.max_triangles = options.tiling.max_triangles;
+    hlod.max_bytes = options.tiling.max_bytes;
     let pieces = tiling::split_items(&mut scene, &options.tiling);
     let tree = tiling::build_tree(&scene, &options.tiling);
     progress(&Progress::Tiled {

@@ -11,7 +11,13 @@
 //! keeps the borders between features like material seams, so every triangle of a
 //! simplified tile still belongs to one building.
 
+use std::collections::{HashMap, HashSet};
+
+use glam::Vec3;
+
+use super::content::shaded;
 use super::scene::TileScene;
+use super::tiling::estimated_bytes;
 use crate::lod::core::metrics::{Bvh, HausdorffBound, hausdorff_bound};
 use crate::lod::core::qem::{SimplifyOptions, simplify};
 use crate::mesh::core::MeshData;
@@ -21,8 +27,11 @@ use crate::mesh::core::MeshData;
 pub struct HlodOptions {
     /// An inner tile keeps at most this share of its children's triangles (default 0.5) …
     pub ratio: f32,
-    /// … and at most this many (the tile budget; default 20,000).
+    /// … and at most this many (the tile budget; default 20,000) …
     pub max_triangles: usize,
+    /// … in at most this many bytes as `tiling::estimated_bytes` counts them once shaded
+    /// (default 1 MiB).
+    pub max_bytes: usize,
     /// The error is bounded to within this fraction above a distance found (default 0.02).
     pub tolerance: f32,
     /// … plus this many metres (default 0.001), below which differences do not matter.
@@ -37,6 +46,7 @@ impl Default for HlodOptions {
         Self {
             ratio: 0.5,
             max_triangles: 20_000,
+            max_bytes: 1 << 20,
             tolerance: 0.02,
             slack: 0.001,
             pieces_per_triangle: 64,
@@ -67,7 +77,10 @@ pub fn leaf_content(scene: &TileScene, items: &[u32]) -> MeshData {
 }
 
 /// An inner tile's content: the children's contents merged (positions and features only)
-/// and simplified to `options.ratio` of their triangles, at most `options.max_triangles`.
+/// and simplified to `options.ratio` of their triangles, at most `options.max_triangles`:
+/// by the QEM, and where that cannot go far enough (edge collapses never join separate
+/// pieces, so a city of closed buildings keeps at least four triangles per building) by
+/// vertex clustering on a grid as fine as reaches the target ([`cluster_to`]).
 pub fn inner_content(children: &[&MeshData], options: &HlodOptions) -> MeshData {
     let mut merged = MeshData::default();
     for child in children {
@@ -81,12 +94,113 @@ pub fn inner_content(children: &[&MeshData], options: &HlodOptions) -> MeshData 
             .extend_from_slice(&child.triangle_materials);
     }
     let total = merged.triangle_count();
-    let target = ((total as f32 * options.ratio) as usize).min(options.max_triangles);
-    match simplify(&merged, &SimplifyOptions::to_triangles(target.max(1))) {
+    let mut target = ((total as f32 * options.ratio) as usize)
+        .min(options.max_triangles)
+        .max(1);
+    loop {
+        let out = simplify_to(&merged, target);
+        let bytes = estimated_bytes(&shaded(&out));
+        if bytes <= options.max_bytes || target == 1 {
+            return out;
+        }
+        // Flat shading splits vertices: aim lower by the overshoot.
+        let scale = options.max_bytes as f64 / bytes as f64;
+        target = ((target as f64 * scale * 0.95) as usize).max(1);
+    }
+}
+
+/// The QEM to `target` triangles, then clustering if the QEM stopped short.
+fn simplify_to(merged: &MeshData, target: usize) -> MeshData {
+    let simplified = match simplify(merged, &SimplifyOptions::to_triangles(target)) {
         Ok(s) => s.mesh,
         // Children are valid meshes, so this does not happen; keep full detail if it did.
-        Err(_) => merged,
+        Err(_) => merged.clone(),
+    };
+    if simplified.triangle_count() <= target + target / 20 {
+        return simplified;
     }
+    cluster_to(&simplified, target)
+}
+
+/// Vertex clustering (Rossignac and Borrel): the vertices in each cell of a grid become
+/// their mean, triangles left with two corners in one cell go, and so do repeats. The cell
+/// starts at a thousandth of the box's diagonal and grows by half until at most `target`
+/// triangles are left.
+///
+/// ```
+/// use bevy_walkthrough::tiles::hlod::cluster_to;
+/// use bevy_walkthrough::mesh::MeshData;
+/// use glam::Vec3;
+/// // 100 separate small triangles along a line: clustering joins neighbours.
+/// let mut mesh = MeshData::default();
+/// for i in 0..100u32 {
+///     let o = Vec3::X * i as f32;
+///     mesh.positions.extend([o, o + Vec3::new(0.5, 0.0, 0.0), o + Vec3::new(0.0, 0.5, 0.0)]);
+///     mesh.indices.extend([3 * i, 3 * i + 1, 3 * i + 2]);
+///     mesh.triangle_materials.push(i);
+/// }
+/// let out = cluster_to(&mesh, 20);
+/// assert!(out.triangle_count() <= 20 && out.triangle_count() > 0);
+/// assert_eq!(out.triangle_materials.len(), out.triangle_count());
+/// ```
+pub fn cluster_to(mesh: &MeshData, target: usize) -> MeshData {
+    let Some((lo, hi)) = mesh.bounds() else {
+        return mesh.clone();
+    };
+    let mut cell = (hi - lo).length().max(f32::MIN_POSITIVE) * 1e-3;
+    loop {
+        let out = cluster(mesh, lo, cell);
+        if out.triangle_count() <= target || out.triangle_count() <= 1 {
+            return out;
+        }
+        cell *= 1.5;
+    }
+}
+
+/// One clustering pass with cubic cells of side `cell` from `origin`.
+fn cluster(mesh: &MeshData, origin: Vec3, cell: f32) -> MeshData {
+    let mut cells: HashMap<[i32; 3], u32> = HashMap::new();
+    let mut sums: Vec<(Vec3, u32)> = Vec::new();
+    let ids: Vec<u32> = mesh
+        .positions
+        .iter()
+        .map(|p| {
+            let key = ((*p - origin) / cell).floor().as_ivec3().to_array();
+            let id = *cells.entry(key).or_insert_with(|| {
+                sums.push((Vec3::ZERO, 0));
+                sums.len() as u32 - 1
+            });
+            sums[id as usize].0 += *p;
+            sums[id as usize].1 += 1;
+            id
+        })
+        .collect();
+    let mut out = MeshData {
+        positions: sums.iter().map(|(s, n)| *s / *n as f32).collect(),
+        ..MeshData::default()
+    };
+    let mut seen = HashSet::new();
+    for (t, corners) in mesh.indices.chunks_exact(3).enumerate() {
+        let [a, b, c] = [0, 1, 2].map(|k| ids[corners[k] as usize]);
+        if a == b || b == c || c == a {
+            continue;
+        }
+        // The same triangle, turned, is a repeat whatever its feature.
+        let m = a.min(b).min(c);
+        let key = if m == a {
+            [a, b, c]
+        } else if m == b {
+            [b, c, a]
+        } else {
+            [c, a, b]
+        };
+        if seen.insert(key) {
+            out.indices.extend(key);
+            out.triangle_materials
+                .push(mesh.triangle_materials.get(t).copied().unwrap_or(0));
+        }
+    }
+    out
 }
 
 /// Bounds on the one-sided Hausdorff distance from the full detail of `items` to `content`:
@@ -130,7 +244,6 @@ pub fn geometric_error(measured: f32, children: impl IntoIterator<Item = f64>) -
 mod tests {
     use super::*;
     use crate::tiles::core::scene::{SceneItem, TileMaterial};
-    use glam::Vec3;
 
     /// A grid of `n`×`n` flat squares (two triangles each) of side 1, lifted by `bump` at the
     /// centre vertex of every other row, as one item.

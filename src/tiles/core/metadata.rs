@@ -159,8 +159,7 @@ fn widen(kind: PropertyType, value: &Value) -> PropertyType {
         (_, Value::Null) => kind,
         (PropertyType::Number, Value::Number(_)) => kind,
         (PropertyType::Boolean, Value::Bool(_)) => kind,
-        // A boolean field whose first value was empty was typed as a number.
-        (PropertyType::Number, Value::Bool(_)) => PropertyType::Text,
+        // Mixed values, or booleans after an empty first value (typed as a number).
         _ => PropertyType::Text,
     }
 }

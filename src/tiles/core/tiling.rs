@@ -226,7 +226,7 @@ fn bounds(points: &[Vec3]) -> (Vec3, Vec3) {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::tiles::core::scene::TileMaterial;
 
