@@ -311,6 +311,7 @@ fn the_shipped_gltf_fox_exports_each_node_as_a_feature() {
     assert!(!scene.features.is_empty() && scene.triangle_count() > 500);
     let triangles = scene.triangle_count();
     let dir = temp_dir("tiles_gltf");
+    // (The broken file below goes elsewhere: CI validates every tileset folder the tests write.)
     let options = ExportOptions {
         tiling: TilingOptions {
             max_triangles: 200,
@@ -322,7 +323,7 @@ fn the_shipped_gltf_fox_exports_each_node_as_a_feature() {
     let seen = check_tileset(&dir);
     assert_eq!(seen.leaf_triangles, triangles);
     assert!(seen.inner >= 1, "{seen:?}");
-    let broken = dir.join("broken.glb");
+    let broken = temp_dir("tiles_gltf_broken").join("broken.glb");
     std::fs::write(&broken, b"glTF\x02\0\0\0garbage").unwrap();
     assert!(matches!(
         tiles::scene_from_gltf(&broken),
