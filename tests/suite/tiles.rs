@@ -372,6 +372,35 @@ fn every_corpus_gltf_reads_as_a_scene() {
 
 #[test]
 #[ignore = "needs ../shared/corpus"]
+fn other_corpus_scenes_export_with_measured_errors() {
+    let budget = |max_triangles| ExportOptions {
+        tiling: TilingOptions {
+            max_triangles,
+            ..TilingOptions::default()
+        },
+        ..ExportOptions::default()
+    };
+    let mut file = Shapefile::open(crate::corpus::path("gis/gothenburg-by14/by_14.shp")).unwrap();
+    let (city, _) = TileScene::from_city(&mut file, &CityOptions::default(), &|_| None).unwrap();
+    let bytes = std::fs::read(crate::corpus::path("3ds/pyramob.3DS")).unwrap();
+    let pyramob = tiles::scene_from_3ds(&bytes, "pyramob.3DS").unwrap();
+    let man = tiles::scene_from_gltf(&crate::corpus::path("gltf/CesiumMan.glb")).unwrap();
+    for (name, scene, max) in [
+        ("gothenburg", city, 300),
+        ("pyramob", pyramob, 2000),
+        ("man", man, 300),
+    ] {
+        let triangles = scene.triangle_count();
+        let out = temp_dir(&format!("tiles_corpus_{name}"));
+        tiles::export(scene, &budget(max), &out, &mut |_| {}).unwrap();
+        let seen = check_tileset(&out);
+        assert_eq!(seen.leaf_triangles, triangles, "{name}");
+        assert!(seen.depth >= 1, "{name}: {seen:?}");
+    }
+}
+
+#[test]
+#[ignore = "needs ../shared/corpus"]
 fn nyc_buildings_export_with_measured_errors() {
     let path = crate::corpus::path("gis/nyc-buildings/buildings.shp");
     let text = std::fs::read_to_string(concat!(

@@ -252,6 +252,12 @@ impl Writer {
     fn property_table(&mut self, schema: &Schema, rows: &[&Attributes]) -> Json {
         let mut properties = serde_json::Map::new();
         for column in schema.columns(rows) {
+            if column.values.is_empty() {
+                // Only strings can be empty, and only when every one is: the property is
+                // left out (it is optional; a viewer reads its `noData`, ""), because glTF
+                // buffer views cannot be empty.
+                continue;
+            }
             let values = self.view(&column.values, None).value();
             let mut p = json!({ "values": values });
             if let Some(offsets) = &column.offsets {
@@ -563,6 +569,23 @@ mod tests {
                 .iter()
                 .all(|n| [n.x, n.y, n.z].iter().any(|c| c.abs() > 0.999))
         );
+    }
+
+    #[test]
+    fn an_all_empty_text_property_is_left_out() {
+        let (mut scene, content) = two_boxes();
+        for f in &mut scene.features {
+            f.attributes
+                .0
+                .push(("note".into(), Value::Text(String::new())));
+        }
+        let schema = Schema::infer(&scene.class, &scene.features);
+        let (bytes, _) = write_glb(&content, Vec3::ZERO, &scene, &schema).unwrap();
+        let gltf = parse_gltf(&bytes).unwrap();
+        assert!(gltf.views().all(|v| v.length() > 0), "no empty buffer view");
+        let ext = gltf.extensions().unwrap()["EXT_structural_metadata"].clone();
+        let table = &ext["propertyTables"][0]["properties"];
+        assert!(table.get("note").is_none() && table.get("name").is_some());
     }
 
     #[test]
