@@ -116,6 +116,10 @@ fn simplify_to(merged: &MeshData, target: usize) -> MeshData {
         // Children are valid meshes, so this does not happen; keep full detail if it did.
         Err(_) => merged.clone(),
     };
+    if simplified.triangle_count() == 0 {
+        // Open pieces can collapse to nothing; a tile is never emptied.
+        return cluster_to(merged, target);
+    }
     if simplified.triangle_count() <= target + target / 20 {
         return simplified;
     }
@@ -125,22 +129,28 @@ fn simplify_to(merged: &MeshData, target: usize) -> MeshData {
 /// Vertex clustering (Rossignac and Borrel): the vertices in each cell of a grid become
 /// their mean, triangles left with two corners in one cell go, and so do repeats. The cell
 /// starts at a thousandth of the box's diagonal and grows by half until at most `target`
-/// triangles are left.
+/// triangles are left; if a grid leaves none, the last one that left some is kept.
 ///
 /// ```
 /// use bevy_walkthrough::tiles::hlod::cluster_to;
 /// use bevy_walkthrough::mesh::MeshData;
 /// use glam::Vec3;
-/// // 100 separate small triangles along a line: clustering joins neighbours.
+/// // A 20 × 20 grid of unit squares (800 triangles), each square its own feature.
 /// let mut mesh = MeshData::default();
-/// for i in 0..100u32 {
-///     let o = Vec3::X * i as f32;
-///     mesh.positions.extend([o, o + Vec3::new(0.5, 0.0, 0.0), o + Vec3::new(0.0, 0.5, 0.0)]);
-///     mesh.indices.extend([3 * i, 3 * i + 1, 3 * i + 2]);
-///     mesh.triangle_materials.push(i);
+/// for z in 0..=20 {
+///     for x in 0..=20 {
+///         mesh.positions.push(Vec3::new(x as f32, 0.0, z as f32));
+///     }
 /// }
-/// let out = cluster_to(&mesh, 20);
-/// assert!(out.triangle_count() <= 20 && out.triangle_count() > 0);
+/// for z in 0..20u32 {
+///     for x in 0..20u32 {
+///         let a = z * 21 + x;
+///         mesh.indices.extend([a, a + 21, a + 1, a + 1, a + 21, a + 22]);
+///         mesh.triangle_materials.extend([z * 20 + x; 2]);
+///     }
+/// }
+/// let out = cluster_to(&mesh, 100);
+/// assert!(out.triangle_count() <= 100 && out.triangle_count() >= 20, "{}", out.triangle_count());
 /// assert_eq!(out.triangle_materials.len(), out.triangle_count());
 /// ```
 pub fn cluster_to(mesh: &MeshData, target: usize) -> MeshData {
@@ -148,11 +158,16 @@ pub fn cluster_to(mesh: &MeshData, target: usize) -> MeshData {
         return mesh.clone();
     };
     let mut cell = (hi - lo).length().max(f32::MIN_POSITIVE) * 1e-3;
+    let mut last = mesh.clone();
     loop {
         let out = cluster(mesh, lo, cell);
-        if out.triangle_count() <= target || out.triangle_count() <= 1 {
+        if out.triangle_count() == 0 {
+            return last;
+        }
+        if out.triangle_count() <= target {
             return out;
         }
+        last = out;
         cell *= 1.5;
     }
 }
