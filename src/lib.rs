@@ -15,7 +15,9 @@
 //! | [`RoamPlugin`](roam::RoamPlugin) | III.G | hierarchical A* on a nav grid from the scene, `Roam` agents, gizmos, click-to-roam |
 //! | [`TexturingPlugin`](texturing::TexturingPlugin) | III.C | B-spline lathe meshes, planar / box / projective UVs, the procedural landscape of Fig. 5 (trees, flowers, grass, terrain, a pond reflecting the sky) |
 //!
-//! Add them all with [`WalkthroughPlugins`], or one at a time.
+//! Add them all with [`WalkthroughPlugins`], or one at a time. Without a plugin,
+//! [`tiles`] exports any scene (a city, a `.3ds` or glTF file, your meshes) as a 3D Tiles 1.1
+//! tileset for Cesium, with measured geometric errors (`examples/export_tiles`).
 //!
 //! ```no_run
 //! use bevy::prelude::*;

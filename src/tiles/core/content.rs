@@ -43,6 +43,19 @@ pub fn write_glb(
     scene: &TileScene,
     schema: &Schema,
 ) -> Result<(Vec<u8>, ContentStats), TilesError> {
+    mesh.validate()
+        .map_err(|e| TilesError::Gltf(e.to_string()))?;
+    let known = |f: &u32| {
+        (*f as usize) < scene.features.len()
+            && (scene.features[*f as usize].material as usize) < scene.materials.len()
+    };
+    if mesh.triangle_materials.len() != mesh.triangle_count()
+        || !mesh.triangle_materials.iter().all(known)
+    {
+        return Err(TilesError::Gltf(
+            "each triangle needs a feature of the scene (triangle_materials)".into(),
+        ));
+    }
     let mesh = shaded(mesh);
     // Local feature ids in order of first use, and triangles grouped by material.
     let mut local: HashMap<u32, u32> = HashMap::new();

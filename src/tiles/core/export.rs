@@ -14,6 +14,7 @@ use super::metadata::Schema;
 use super::scene::TileScene;
 use super::tileset::{Asset, BoundingVolume, Content, Tile, TileExtras, Tileset};
 use super::tiling::{self, TileTree, TilingOptions};
+use crate::gis::core::crs::enu_to_y_up;
 use crate::lod::core::metrics::HausdorffBound;
 use crate::mesh::core::MeshData;
 
@@ -122,6 +123,7 @@ pub fn export(
     let (_, mut root) = run.tile(0)?;
     root.refine = Some("REPLACE".into());
     root.transform = scene.frame.map(|f| f.enu_to_ecef().to_cols_array());
+    // The error of drawing nothing at all: the root box's diagonal.
     let (_, half) = root.bounding_volume.centre_half();
     let tileset = Tileset {
         asset: Asset {
@@ -251,7 +253,6 @@ impl Run<'_> {
 /// The y-up scene bounds of a box written by [`BoundingVolume::from_y_up`] (padding kept).
 fn y_up_bounds(b: &BoundingVolume) -> (Vec3, Vec3) {
     let (c, h) = b.centre_half();
-    let to = |p: glam::DVec3| crate::gis::core::crs::enu_to_y_up(p);
-    let (a, b) = (to(c - h), to(c + h));
+    let (a, b) = (enu_to_y_up(c - h), enu_to_y_up(c + h));
     (a.min(b), a.max(b))
 }

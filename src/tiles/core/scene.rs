@@ -34,8 +34,8 @@ pub struct TileScene {
 /// One mesh of a scene.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SceneItem {
-    /// Positions (y-up metres in the scene frame), triangles, optional normals; other
-    /// attributes are ignored.
+    /// Positions (y-up metres in the scene frame), triangles, optional normals (made at
+    /// creases when absent); other attributes are ignored.
     pub mesh: MeshData,
     /// The feature (index into [`TileScene::features`]).
     pub feature: u32,
@@ -154,10 +154,11 @@ impl TileScene {
             let material = class.map_or(default, |c| c as u32 + 1);
             let feature = scene.add_feature(Attributes(attributes), material);
             let shift: Vec3 = enu_to_y_up(b.anchor);
+            // Normals are left out: walls and roofs are flat, and the writer makes them
+            // again at 40° creases, so a million buildings keep only what they need.
             let mesh = MeshData {
                 positions: b.mesh.positions.iter().map(|p| *p + shift).collect(),
                 indices: b.mesh.indices,
-                normals: b.mesh.normals,
                 ..MeshData::default()
             };
             scene.items.push(SceneItem {
