@@ -182,6 +182,17 @@ fn property(glb: &[u8], id: &str, row: usize) -> Json {
     }
 }
 
+/// The default export with at most `max_triangles` per tile.
+fn budget(max_triangles: usize) -> ExportOptions {
+    ExportOptions {
+        tiling: TilingOptions {
+            max_triangles,
+            ..TilingOptions::default()
+        },
+        ..ExportOptions::default()
+    }
+}
+
 fn synthetic_scene(n: usize, name: &str) -> (TileScene, std::path::PathBuf) {
     let dir = temp_dir(name);
     let path = dir.join("city.shp");
@@ -204,13 +215,7 @@ fn a_synthetic_city_exports_with_measured_errors_and_its_attributes() {
     let (scene, dir) = synthetic_scene(n, "tiles_synthetic");
     let triangles = scene.triangle_count();
     let out = dir.join("tileset");
-    let options = ExportOptions {
-        tiling: TilingOptions {
-            max_triangles: 1500,
-            ..TilingOptions::default()
-        },
-        ..ExportOptions::default()
-    };
+    let options = budget(1500);
     let report = tiles::export(scene, &options, &out, &mut |_| {}).unwrap();
     let seen = check_tileset(&out);
     assert!(seen.depth >= 2, "{seen:?}");
@@ -262,13 +267,7 @@ fn the_shipped_3ds_scene_exports_local_and_placed() {
     let scene = tiles::scene_from_3ds(&bytes, "fels.3ds").unwrap();
     let triangles = scene.triangle_count();
     let dir = temp_dir("tiles_3ds");
-    let options = ExportOptions {
-        tiling: TilingOptions {
-            max_triangles: triangles / 6,
-            ..TilingOptions::default()
-        },
-        ..ExportOptions::default()
-    };
+    let options = budget(triangles / 6);
     let report = tiles::export(scene.clone(), &options, &dir.join("local"), &mut |_| {}).unwrap();
     assert!(report.pieces > 0, "the rock is cut to the budget");
     let seen = check_tileset(&dir.join("local"));
@@ -312,13 +311,7 @@ fn the_shipped_gltf_fox_exports_each_node_as_a_feature() {
     let triangles = scene.triangle_count();
     let dir = temp_dir("tiles_gltf");
     // (The broken file below goes elsewhere: CI validates every tileset folder the tests write.)
-    let options = ExportOptions {
-        tiling: TilingOptions {
-            max_triangles: 200,
-            ..TilingOptions::default()
-        },
-        ..ExportOptions::default()
-    };
+    let options = budget(200);
     tiles::export(scene, &options, &dir, &mut |_| {}).unwrap();
     let seen = check_tileset(&dir);
     assert_eq!(seen.leaf_triangles, triangles);
@@ -373,13 +366,6 @@ fn every_corpus_gltf_reads_as_a_scene() {
 #[test]
 #[ignore = "needs ../shared/corpus"]
 fn other_corpus_scenes_export_with_measured_errors() {
-    let budget = |max_triangles| ExportOptions {
-        tiling: TilingOptions {
-            max_triangles,
-            ..TilingOptions::default()
-        },
-        ..ExportOptions::default()
-    };
     let mut file = Shapefile::open(crate::corpus::path("gis/gothenburg-by14/by_14.shp")).unwrap();
     let (city, _) = TileScene::from_city(&mut file, &CityOptions::default(), &|_| None).unwrap();
     let bytes = std::fs::read(crate::corpus::path("3ds/pyramob.3DS")).unwrap();
@@ -417,13 +403,7 @@ fn nyc_buildings_export_with_measured_errors() {
     let (scene, report) = TileScene::from_city(&mut file, &options, &|_| None).unwrap();
     let triangles = scene.triangle_count();
     let out = temp_dir("tiles_nyc");
-    let export = ExportOptions {
-        tiling: TilingOptions {
-            max_triangles: 5000,
-            ..TilingOptions::default()
-        },
-        ..ExportOptions::default()
-    };
+    let export = budget(5000);
     tiles::export(scene, &export, &out, &mut |_| {}).unwrap();
     let seen = check_tileset(&out);
     assert_eq!(seen.leaf_triangles, triangles);
