@@ -163,3 +163,32 @@ pub fn drag_at(app: &mut App, at: Vec2, deltas: &[Vec2]) {
     frames.push(&[PointerAction::Release(PointerButton::Primary)]);
     pointer_frames(app, at, &frames);
 }
+
+/// A primary or secondary `Pointer<Click>` on `entity` from the mouse, hit at `point` (if
+/// any), as bevy_picking would send it; tests write it as a message to drive click handlers
+/// without a window.
+pub fn click(
+    entity: Entity,
+    button: bevy::picking::pointer::PointerButton,
+    point: Option<Vec3>,
+) -> bevy::picking::events::Pointer<bevy::picking::events::Click> {
+    use bevy::camera::NormalizedRenderTarget;
+    use bevy::picking::backend::HitData;
+    use bevy::picking::events::{Click, Pointer};
+    use bevy::picking::pointer::{Location, PointerId};
+    let location = Location {
+        target: NormalizedRenderTarget::None {
+            width: 1,
+            height: 1,
+        },
+        position: Vec2::ZERO,
+    };
+    let hit = HitData::new(Entity::PLACEHOLDER, 1.0, point, None);
+    let event = Click {
+        button,
+        hit,
+        duration: Duration::ZERO,
+        count: 1,
+    };
+    Pointer::new(PointerId::Mouse, location, event, entity)
+}

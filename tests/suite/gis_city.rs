@@ -274,32 +274,11 @@ fn check_facades(world: &mut bevy::prelude::World, textured: usize) {
 /// A primary click on a facade building's roof (its child) selects the building; a secondary
 /// click on another building keeps that selection, a primary one moves it.
 fn check_selection(app: &mut bevy::prelude::App) {
-    use std::time::Duration;
-
-    use bevy::camera::NormalizedRenderTarget;
-    use bevy::picking::backend::HitData;
-    use bevy::picking::events::{Click, Pointer};
-    use bevy::picking::pointer::{Location, PointerButton, PointerId};
+    use bevy::picking::pointer::PointerButton;
     use bevy::prelude::*;
     use bevy_walkthrough::gis::{BuildingInfo, SelectedBuilding};
 
-    let click = |entity: Entity, button: PointerButton| {
-        let location = Location {
-            target: NormalizedRenderTarget::None {
-                width: 1,
-                height: 1,
-            },
-            position: Vec2::ZERO,
-        };
-        let hit = HitData::new(Entity::PLACEHOLDER, 1.0, None, None);
-        let event = Click {
-            button,
-            hit,
-            duration: Duration::ZERO,
-            count: 1,
-        };
-        Pointer::new(PointerId::Mouse, location, event, entity)
-    };
+    let click = |entity: Entity, button: PointerButton| crate::app::click(entity, button, None);
     let world = app.world_mut();
     let mut buildings = world.query::<(Entity, &BuildingInfo, Option<&Children>)>();
     let (mut facade, mut plain) = (None, None);

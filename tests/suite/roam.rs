@@ -203,12 +203,10 @@ fn region_rules_follow_e_against_r_on_the_corpus() {
 use std::time::Duration;
 
 use bevy::asset::AssetPlugin;
-use bevy::camera::NormalizedRenderTarget;
 use bevy::image::ImagePlugin;
 use bevy::mesh::MeshPlugin;
-use bevy::picking::backend::HitData;
 use bevy::picking::events::{Click, Pointer};
-use bevy::picking::pointer::{Location, PointerButton, PointerId};
+use bevy::picking::pointer::PointerButton;
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use bevy_walkthrough::lod::LodMember;
@@ -530,21 +528,7 @@ fn clicking_the_ground_sends_click_to_roam_entities_there() {
         .spawn((Transform::default(), Roam::idle()))
         .id();
     let click = |entity: Entity, point: Vec3, button: PointerButton| {
-        let location = Location {
-            target: NormalizedRenderTarget::None {
-                width: 1,
-                height: 1,
-            },
-            position: Vec2::ZERO,
-        };
-        let hit = HitData::new(Entity::PLACEHOLDER, 1.0, Some(point), None);
-        let event = Click {
-            button,
-            hit,
-            duration: Duration::ZERO,
-            count: 1,
-        };
-        Pointer::new(PointerId::Mouse, location, event, entity)
+        crate::app::click(entity, button, Some(point))
     };
     let point = Vec3::new(3.0, 0.0, -2.0);
     app.world_mut()

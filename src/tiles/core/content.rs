@@ -7,6 +7,7 @@
 //!
 //! [`read_glb`] reads such a file (or any glTF binary) back into world-space triangles.
 
+use std::borrow::Cow;
 use std::collections::{BTreeMap, HashMap};
 
 use glam::{Mat4, Vec3};
@@ -313,14 +314,14 @@ impl Writer {
 /// `mesh` with a unit normal per vertex: its own normals when every one is usable, else
 /// normals of the faces around each vertex, split where faces meet at more than
 /// [`CREASE_DEGREES`] (walls and roofs keep hard edges).
-pub fn shaded(mesh: &MeshData) -> MeshData {
+pub fn shaded(mesh: &MeshData) -> Cow<'_, MeshData> {
     let usable = mesh.normals.len() == mesh.positions.len()
         && mesh
             .normals
             .iter()
             .all(|n| n.is_finite() && (n.length() - 1.0).abs() < 1e-2);
     if usable {
-        return mesh.clone();
+        return Cow::Borrowed(mesh);
     }
     let faces: Vec<Vec3> = mesh
         .triangles()
@@ -357,7 +358,7 @@ pub fn shaded(mesh: &MeshData) -> MeshData {
             n
         };
     }
-    out
+    Cow::Owned(out)
 }
 
 /// The triangles of a glTF binary: every mesh of the default scene (or the first) in world

@@ -80,7 +80,8 @@ pub fn leaf_content(scene: &TileScene, items: &[u32]) -> MeshData {
 /// and simplified to `options.ratio` of their triangles, at most `options.max_triangles`:
 /// by the QEM, and where that cannot go far enough (edge collapses never join separate
 /// pieces, so a city of closed buildings keeps at least four triangles per building) by
-/// vertex clustering on a grid as fine as reaches the target ([`cluster_to`]).
+/// vertex clustering on a grid as fine as reaches the target ([`cluster_to`]). It comes
+/// back with crease normals ([`shaded`]), as it will be written.
 pub fn inner_content(children: &[&MeshData], options: &HlodOptions) -> MeshData {
     let mut merged = MeshData::default();
     for child in children {
@@ -98,8 +99,10 @@ pub fn inner_content(children: &[&MeshData], options: &HlodOptions) -> MeshData 
         .min(options.max_triangles)
         .max(1);
     loop {
-        let out = simplify_to(&merged, target);
-        let bytes = estimated_bytes(&shaded(&out));
+        // Shaded here, as it will be written, so the byte count is the real one and the
+        // writer has nothing left to do.
+        let out = shaded(&simplify_to(&merged, target)).into_owned();
+        let bytes = estimated_bytes(&out);
         if bytes <= options.max_bytes || target == 1 {
             return out;
         }
