@@ -57,6 +57,7 @@ impl PluginGroup for WalkthroughPlugins {
             .add(roam::RoamPlugin)
             .add(texturing::TexturingPlugin)
             .add(walk::WalkPlugin)
+            .add(tiles::TilesPlugin)
     }
 }
 
@@ -84,5 +85,6 @@ pub mod prelude {
         Landscape, LandscapeGround, LandscapePart, LandscapeSpawned, LatheMeshBuilder,
         ProceduralSky, Ripples, TexturingPlugin,
     };
+    pub use crate::tiles::{TileFailed, TilesCamera, TilesPlugin, TilesStats, Tileset};
     pub use crate::walk::{View, WalkCamera, WalkPlugin, WalkSettings};
 }

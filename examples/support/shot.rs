@@ -20,6 +20,8 @@ pub struct ShotOptions {
     /// `--input-report DIR`: report for the real-input check (see `input_report.rs`); the
     /// screenshot, if any, no longer ends the run.
     pub input_report: Option<PathBuf>,
+    /// A file or folder named without a flag (examples that take one).
+    pub input: Option<PathBuf>,
 }
 
 impl ShotOptions {
@@ -30,6 +32,7 @@ impl ShotOptions {
             frames,
             seed: 1,
             input_report: None,
+            input: None,
         };
         let mut args = std::env::args().skip(1);
         while let Some(arg) = args.next() {
@@ -48,6 +51,9 @@ impl ShotOptions {
                     out.seed = value("--seed")?
                         .parse()
                         .map_err(|e| format!("--seed: {e}"))?
+                }
+                other if !other.starts_with("--") && out.input.is_none() => {
+                    out.input = Some(PathBuf::from(other))
                 }
                 other => return Err(format!("unknown argument {other}")),
             }

@@ -35,6 +35,7 @@ pub mod motion;
 pub mod pose;
 pub mod roam;
 pub mod scene;
+pub mod tiles;
 
 mod plugin;
 

@@ -3,7 +3,9 @@
 use bevy::prelude::*;
 use bevy_egui::{EguiContext, EguiPlugin, EguiPrimaryContextPass, PrimaryEguiContext, egui};
 
-use super::{PanelSections, PanelSettings, city, frame, help, lod, motion, pose, roam, scene};
+use super::{
+    PanelSections, PanelSettings, city, frame, help, lod, motion, pose, roam, scene, tiles,
+};
 
 /// System sets of [`PanelPlugin`].
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -49,6 +51,7 @@ impl Plugin for PanelPlugin {
         motion::add_section(app);
         pose::add_section(app);
         lod::add_section(app);
+        tiles::add_section(app);
         roam::add_section(app);
         frame::add_section(app);
         help::add_section(app);

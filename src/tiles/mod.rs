@@ -29,10 +29,19 @@
 //! # std::fs::remove_dir_all(&dir).unwrap();
 //! ```
 
+mod b3dm_loader;
 pub(crate) mod core;
+mod plugin;
 mod source;
+mod streaming;
 
 pub use self::core::export::{ExportOptions, ExportReport, Progress, TileReport, export};
 pub use self::core::scene::TileScene;
-pub use self::core::{TilesError, content, hlod, metadata, scene, tileset, tiling};
+pub use self::core::{TilesError, content, hlod, metadata, scene, stream, tileset, tiling};
+pub use b3dm_loader::{B3dmContent, B3dmError, B3dmLoader};
+pub use plugin::{
+    TileFailed, TilesCamera, TilesFrame, TilesOriginShifted, TilesPlugin, TilesStats, TilesSystems,
+    Tileset,
+};
 pub use source::{merge, scene_from_3ds, scene_from_gltf};
+pub use streaming::TilesetStream;

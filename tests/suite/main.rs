@@ -16,4 +16,5 @@ mod roam;
 mod scene;
 mod texturing;
 mod tiles;
+mod tiles_stream;
 mod walk;

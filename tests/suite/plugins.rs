@@ -58,6 +58,9 @@ fn app_with<M>(plugins: impl Plugins<M>) -> App {
         Transform::from_xyz(0.0, 1.7, 6.0),
     ));
     world.spawn(Landscape::default());
+    world.spawn(bevy_walkthrough::tiles::Tileset::new(
+        "tiles/rock/tileset.json",
+    ));
     if let Some(mut library) = world.get_resource_mut::<MotionLibrary>() {
         library.load("jumps", server.load("mocap/cmu_01_01_jumps.bvh"));
     }
@@ -81,6 +84,7 @@ fn plugin(name: &str, app: &mut App) {
         "roam" => app.add_plugins(RoamPlugin),
         "texturing" => app.add_plugins(TexturingPlugin),
         "walk" => app.add_plugins(WalkPlugin),
+        "tiles" => app.add_plugins(bevy_walkthrough::tiles::TilesPlugin),
         #[cfg(feature = "panel")]
         "panel" => app.add_plugins(PanelPlugin),
         other => panic!("no plugin {other}"),
@@ -95,6 +99,7 @@ const PLUGINS: &[&str] = &[
     "roam",
     "texturing",
     "walk",
+    "tiles",
     #[cfg(feature = "panel")]
     "panel",
 ];
@@ -133,7 +138,7 @@ fn the_plugins_register_their_components_and_resources_for_reflection() {
     macro_rules! types {
         ($($t:ty),* $(,)?) => { vec![$((TypeId::of::<$t>(), stringify!($t))),*] };
     }
-    use bevy_walkthrough::{gis, lod, rig, roam, scene, texturing, walk};
+    use bevy_walkthrough::{gis, lod, rig, roam, scene, texturing, tiles, walk};
     let components = types![
         scene::ThreeDsCamera,
         scene::ThreeDsAutoplay,
@@ -168,6 +173,8 @@ fn the_plugins_register_their_components_and_resources_for_reflection() {
         texturing::Ripples,
         texturing::Wind,
         walk::WalkCamera,
+        tiles::Tileset,
+        tiles::TilesCamera,
     ];
     #[allow(unused_mut)]
     let mut resources = types![
@@ -185,6 +192,7 @@ fn the_plugins_register_their_components_and_resources_for_reflection() {
         texturing::TexturingSettings,
         texturing::LandscapeMaterials,
         walk::WalkSettings,
+        tiles::TilesStats,
     ];
     #[cfg(feature = "panel")]
     {

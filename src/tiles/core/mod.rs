@@ -10,6 +10,7 @@ pub mod export;
 pub mod hlod;
 pub mod metadata;
 pub mod scene;
+pub mod stream;
 pub mod tileset;
 pub mod tiling;
 
