@@ -13,11 +13,12 @@
 //! | [`WalkPlugin`](walk::WalkPlugin) | III.G, IV | the walkthrough camera: first-person on the nav grid at eye height, orbit view |
 //! | [`LodPlugin`](lod::LodPlugin) | III.F | improved QEM simplifier; `AutoLod` builds LOD chains off-frame and switches them by distance |
 //! | [`RoamPlugin`](roam::RoamPlugin) | III.G | hierarchical A* on a nav grid from the scene, `Roam` agents, gizmos, click-to-roam |
+//! | [`TilesPlugin`](tiles::TilesPlugin) | III.B | 3D Tiles 1.0 / 1.1 streamed with CesiumJS' tile selection (external and implicit tilesets, glTF and b3dm, REPLACE without holes, a byte budget, a floating origin); [`tiles::export`] writes any scene as 3D Tiles 1.1 |
 //! | [`TexturingPlugin`](texturing::TexturingPlugin) | III.C | B-spline lathe meshes, planar / box / projective UVs, the procedural landscape of Fig. 5 (trees, flowers, grass, terrain, a pond reflecting the sky) |
 //!
 //! Add them all with [`WalkthroughPlugins`], or one at a time. Without a plugin,
-//! [`tiles`] exports any scene (a city, a `.3ds` or glTF file, your meshes) as a 3D Tiles 1.1
-//! tileset for Cesium, with measured geometric errors (`examples/export_tiles`).
+//! [`tiles::export`] writes any scene (a city, a `.3ds` or glTF file, your meshes) as a 3D
+//! Tiles 1.1 tileset for Cesium, with measured geometric errors (`examples/export_tiles`).
 //!
 //! ```no_run
 //! use bevy::prelude::*;
@@ -88,3 +89,8 @@ pub mod prelude {
     pub use crate::tiles::{TileFailed, TilesCamera, TilesPlugin, TilesStats, Tileset};
     pub use crate::walk::{View, WalkCamera, WalkPlugin, WalkSettings};
 }
+
+/// The README's Rust snippets, compiled by `cargo test --doc` so they keep working.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

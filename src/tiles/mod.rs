@@ -13,6 +13,10 @@
 //! 4. [`tileset`] and [`export()`]: the `tileset.json`, with the ENU → ECEF root transform
 //!    of a georeferenced scene.
 //!
+//! And back: [`TilesPlugin`] streams any 3D Tiles 1.0 / 1.1 tileset into Bevy, selecting the
+//! tiles CesiumJS selects for the same camera (the kernel is [`stream`]: reading, volumes,
+//! Cesium's traversal, implicit tiling, b3dm, the byte budget, the floating origin).
+//!
 //! ```
 //! use bevy_walkthrough::tiles::{export, ExportOptions, TileScene, scene::{SceneItem, TileMaterial}};
 //! use bevy_walkthrough::mesh::MeshData;

@@ -250,32 +250,37 @@ fn the_plugin_streams_the_tiles_the_kernel_selects() {
     assert_eq!(shown, want.len(), "one shown instance per selected tile");
 }
 
-/// The corpus folder of an oracle file `Name__view.json`.
+/// The tileset folder of an oracle file `Name__view.json`: the crate's rules tileset, or a
+/// corpus sample.
 fn oracle_tileset(name: &str) -> PathBuf {
+    if name == "rules" {
+        return Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/tiles_rules/rules");
+    }
     let tiles = crate::corpus::path("tiles");
     let direct = tiles.join(name);
-    if direct.join("tileset.json").exists() {
-        direct
-    } else {
-        tiles.join("BoundingBoxTests").join(name)
+    match direct.join("tileset.json").exists() {
+        true => direct,
+        false => tiles.join("BoundingBoxTests").join(name),
     }
 }
 
-#[test]
-#[ignore = "needs ../shared/corpus"]
-fn the_stream_selects_what_cesium_selects_on_the_corpus() {
+/// Runs the traversal for every stored CesiumJS view (`tests/fixtures/tiles_oracle`) of the
+/// tilesets `keep` accepts and checks the same tiles are selected, each with the same SSE
+/// (or, for a leaf, whose SSE is 0, the same distance; a refining REPLACE tile's reported
+/// distance is its nearest child's, which Cesium writes over it for load priority after its
+/// SSE was computed). Returns the views per tileset.
+fn compare_with_cesium(keep: impl Fn(&str) -> bool) -> std::collections::BTreeMap<String, usize> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/tiles_oracle");
-    let mut views: std::collections::BTreeMap<String, usize> = Default::default();
+    let mut views = std::collections::BTreeMap::new();
     let mut mismatches = Vec::new();
-    let mut compared = 0;
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
-        if path.extension().is_none_or(|e| e != "json") {
+        let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
+        let name = stem.split("__").next().unwrap().to_string();
+        if path.extension().is_none_or(|e| e != "json") || !keep(&name) {
             continue;
         }
         let oracle: Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
-        let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
-        let name = stem.split("__").next().unwrap().to_string();
         *views.entry(name.clone()).or_default() += 1;
         let camera = ViewCamera::from_cesium_report(&oracle["camera"]).unwrap();
         let sse = oracle["maximum_screen_space_error"].as_f64().unwrap();
@@ -286,48 +291,49 @@ fn the_stream_selects_what_cesium_selects_on_the_corpus() {
             "{stem}: {:?}",
             run.failures
         );
-        let ours: BTreeSet<String> = run.selected.iter().map(|s| s.tile.clone()).collect();
-        let theirs: BTreeSet<String> = oracle["selected"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|s| s["tile"].as_str().unwrap().to_string())
-            .collect();
+        let cesium = oracle["selected"].as_array().unwrap();
+        let ours: BTreeSet<&str> = run.selected.iter().map(|s| s.tile.as_str()).collect();
+        let theirs: BTreeSet<&str> = cesium.iter().map(|s| s["tile"].as_str().unwrap()).collect();
         if ours != theirs {
             mismatches.push(format!("{stem}: ours {ours:?}, Cesium's {theirs:?}"));
             continue;
         }
-        for (mine, cesium) in run
-            .selected
-            .iter()
-            .zip(oracle["selected"].as_array().unwrap())
-        {
-            for (a, b, what) in [
-                (
-                    mine.screen_space_error,
-                    cesium["screen_space_error"].as_f64().unwrap(),
-                    "sse",
-                ),
-                (
-                    mine.distance_to_camera,
-                    cesium["distance_to_camera"].as_f64().unwrap(),
-                    "distance",
-                ),
-            ] {
-                let close = (a - b).abs() <= 1e-6 * a.abs().max(b.abs()).max(1.0);
-                assert!(close, "{stem} {}: {what} {a} vs Cesium's {b}", mine.tile);
-            }
+        for (mine, cesium) in run.selected.iter().zip(cesium) {
+            let leaf = cesium["geometric_error"].as_f64() == Some(0.0);
+            let (key, a) = match leaf {
+                false => ("screen_space_error", mine.screen_space_error),
+                true => ("distance_to_camera", mine.distance_to_camera),
+            };
+            let b = cesium[key].as_f64().unwrap();
+            let close = (a - b).abs() <= 1e-6 * a.abs().max(b.abs()).max(1.0);
+            assert!(close, "{stem} {}: {key} {a} vs Cesium's {b}", mine.tile);
         }
-        compared += 1;
     }
     assert!(mismatches.is_empty(), "{}", mismatches.join("\n"));
-    assert!(views.len() >= 5, "oracles for {views:?}");
+    views
+}
+
+#[test]
+fn the_stream_selects_what_cesium_selects_on_the_rules_tileset() {
+    // Spheres, a scaled transform, an empty REPLACE tile, multiple contents, a content
+    // volume behind the camera, a viewer request volume, ADD under REPLACE, a region and an
+    // implicit octree with an external subtree buffer.
+    let views = compare_with_cesium(|name| name == "rules");
+    assert!(views["rules"] >= 8, "{views:?}");
+}
+
+#[test]
+#[ignore = "needs ../shared/corpus"]
+fn the_stream_selects_what_cesium_selects_on_the_corpus() {
+    let views = compare_with_cesium(|name| name != "rules");
+    assert!(views.len() >= 11, "oracles for {views:?}");
     assert!(
         views.values().all(|&n| n >= 3),
         "three views or more per tileset: {views:?}"
     );
+    let total: usize = views.values().sum();
     eprintln!(
-        "{compared} views of {} tilesets select as CesiumJS does",
+        "{total} views of {} corpus tilesets select as CesiumJS does",
         views.len()
     );
 }

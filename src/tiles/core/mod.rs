@@ -44,9 +44,12 @@ pub enum TilesError {
     /// A glTF could not be written or read.
     #[error("glTF: {0}")]
     Gltf(String),
-    /// A tileset JSON could not be written or read.
+    /// A tileset JSON (or subtree) could not be written or read.
     #[error("tileset JSON: {0}")]
     Json(String),
+    /// A tile content file is damaged or of a kind not drawn.
+    #[error("tile content: {0}")]
+    Content(String),
 }
 
 impl TilesError {

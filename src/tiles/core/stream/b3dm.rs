@@ -87,7 +87,7 @@ pub struct B3dm<'a> {
 /// assert!(parse_b3dm(&f).unwrap_err().to_string().contains("version 2"));
 /// ```
 pub fn parse_b3dm(bytes: &[u8]) -> Result<B3dm<'_>, TilesError> {
-    let bad = |m: String| TilesError::Gltf(format!("b3dm: {m}"));
+    let bad = |m: String| TilesError::Content(format!("b3dm: {m}"));
     if bytes.len() < 28 || &bytes[..4] != b"b3dm" {
         return Err(bad("no 28-byte b3dm header".into()));
     }

@@ -107,7 +107,10 @@ pub struct TilesetJson {
 }
 
 fn bad(pointer: &str, what: impl std::fmt::Display) -> TilesError {
-    TilesError::Json(format!("{pointer}: {what}"))
+    match pointer {
+        "" => TilesError::Json(what.to_string()),
+        _ => TilesError::Json(format!("{pointer}: {what}")),
+    }
 }
 
 /// Parses and checks a tileset JSON.

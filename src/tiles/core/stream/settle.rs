@@ -98,10 +98,10 @@ pub fn check_content(bytes: &[u8]) -> Result<u64, TilesError> {
             let b = parse_b3dm(bytes)?;
             crate::tiles::core::content::parse_gltf(b.glb).map(|_| bytes.len() as u64)
         }
-        ContentKind::Tileset | ContentKind::Subtree => Err(TilesError::Gltf(
+        ContentKind::Tileset | ContentKind::Subtree => Err(TilesError::Content(
             "a tileset or subtree where drawable content was expected".into(),
         )),
-        ContentKind::Unsupported(kind) => Err(TilesError::Gltf(format!(
+        ContentKind::Unsupported(kind) => Err(TilesError::Content(format!(
             "{kind} content is not drawn by this crate"
         ))),
     }
