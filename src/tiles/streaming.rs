@@ -35,6 +35,7 @@ pub struct TilesetStream {
     links: Vec<(Request, LinkTask)>,
     contents: HashMap<(TileId, usize), ContentSlot>,
     selected: Vec<TileId>,
+    path: String,
     base: String,
 }
 
@@ -52,10 +53,14 @@ impl TilesetStream {
     /// The asset path of a URI the kernel asked for (relative to the root tileset's
     /// folder, or absolute).
     fn path(&self, uri: &str) -> String {
-        match uri.contains("://") {
-            true => uri.to_string(),
-            false => format!("{}{uri}", self.base),
-        }
+        asset_path(&self.base, uri)
+    }
+}
+
+fn asset_path(base: &str, uri: &str) -> String {
+    match uri.contains("://") {
+        true => uri.to_string(),
+        false => format!("{base}{uri}"),
     }
 }
 
@@ -122,9 +127,18 @@ fn read_link(server: &AssetServer, path: String, subtree: bool) -> LinkTask {
 pub(super) fn start_tilesets(
     mut commands: Commands,
     server: Res<AssetServer>,
-    added: Query<(Entity, &Tileset), Without<TilesetStream>>,
+    tilesets: Query<(Entity, &Tileset, Option<&TilesetStream>), Changed<Tileset>>,
 ) {
-    for (entity, tileset) in &added {
+    for (entity, tileset, running) in &tilesets {
+        // A new tileset, or a new path: start over (the old instances go).
+        if let Some(running) = running {
+            if running.path == tileset.path {
+                continue;
+            }
+            for e in running.contents.values().filter_map(|slot| slot.entity) {
+                commands.entity(e).despawn();
+            }
+        }
         let (path, server) = (tileset.path.clone(), server.clone());
         let root = IoTaskPool::get().spawn(async move { read_one(&server, &path).await });
         commands.entity(entity).insert(TilesetStream {
@@ -133,6 +147,7 @@ pub(super) fn start_tilesets(
             links: Vec::new(),
             contents: HashMap::new(),
             selected: Vec::new(),
+            path: tileset.path.clone(),
             base: folder(&tileset.path).to_string(),
         });
     }
@@ -257,7 +272,7 @@ fn poll_contents(
             }
             continue;
         }
-        let path = || format!("{base}{}", slot.request.uri);
+        let path = || asset_path(base, &slot.request.uri);
         let id = || stream.tree.tiles[slot.request.tile].id.clone();
         let (untyped, gltf) = match &slot.handle {
             ContentHandle::Gltf(h) => (h.id().untyped(), Some(h.clone())),

@@ -174,6 +174,7 @@ fn big_coordinates_land_within_a_millimetre() {
         naive_error > 0.05,
         "{naive_error} m: the test would not notice"
     );
+    eprintln!("render error {error:e} m with the floating origin, {naive_error} m without");
 }
 
 #[test]
@@ -394,8 +395,10 @@ fn every_invalid_corpus_tileset_gives_a_clear_error_and_no_panic() {
 fn a_missing_root_is_a_failed_event_and_others_keep_streaming() {
     let mut app = headless_with(&assets(), TilesPlugin);
     app.world_mut().spawn(Tileset::new("nowhere/tileset.json"));
-    app.world_mut()
-        .spawn(Tileset::new("tiles/rock/tileset.json"));
+    let rock = app
+        .world_mut()
+        .spawn(Tileset::new("tiles/rock/tileset.json"))
+        .id();
     app.world_mut().spawn((
         Camera3d::default(),
         TilesCamera {
@@ -414,4 +417,18 @@ fn a_missing_root_is_a_failed_event_and_others_keep_streaming() {
             .any(|f| f.path == "nowhere/tileset.json" && f.tile.is_empty()),
         "{failures:?}"
     );
+    // A new path starts over: the rock's instances go, the new file's failure is reported.
+    app.world_mut().get_mut::<Tileset>(rock).unwrap().path = "tiles/rock/gone.json".into();
+    run_until(&mut app, 600, |w| {
+        let messages = w.resource::<Messages<tiles::TileFailed>>();
+        let gone = messages
+            .iter_current_update_messages()
+            .any(|f| f.path == "tiles/rock/gone.json");
+        let instances = w
+            .query::<&bevy::world_serialization::WorldAssetRoot>()
+            .iter(w)
+            .count();
+        gone && instances == 0
+    });
+    assert_eq!(app.world().resource::<TilesStats>().visible, 0);
 }

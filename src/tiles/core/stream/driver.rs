@@ -81,6 +81,7 @@ pub struct TileStream {
     bytes: u64,
     held: Vec<TileId>,
     adjusted_sse: f64,
+    adjusted_base: f64,
 }
 
 /// Counts for a panel or a log.
@@ -115,6 +116,7 @@ impl TileStream {
             bytes: 0,
             held: Vec::new(),
             adjusted_sse: options.maximum_screen_space_error,
+            adjusted_base: options.maximum_screen_space_error,
         };
         Ok((stream, json.problems))
     }
@@ -172,9 +174,12 @@ impl TileStream {
     /// bytes); it falls back towards the set threshold once under 90 % of the budget.
     fn adjust_sse(&mut self) {
         let base = self.options.maximum_screen_space_error;
+        if self.adjusted_base != base {
+            (self.adjusted_base, self.adjusted_sse) = (base, base);
+        }
         if self.bytes > self.options.cache_bytes {
             self.adjusted_sse = (self.adjusted_sse * 1.02).min(base.max(1.0) * 1024.0);
-        } else if self.bytes < self.options.cache_bytes / 10 * 9 && self.adjusted_sse > base {
+        } else if self.bytes < self.options.cache_bytes / 10 * 9 {
             self.adjusted_sse = (self.adjusted_sse / 1.02).max(base);
         }
     }
@@ -437,6 +442,9 @@ mod tests {
         let (mut stream, camera) = four_children(u64::MAX);
         let first = stream.update(&camera);
         assert_eq!(first.start.len(), 2, "at most two in flight");
+        let mut nearest: Vec<&str> = first.start.iter().map(|r| r.uri.as_str()).collect();
+        nearest.sort_unstable();
+        assert_eq!(nearest, ["c-2.glb", "c2.glb"], "the nearest first");
         assert_eq!(
             stream.update(&camera).start.len(),
             0,
@@ -460,6 +468,10 @@ mod tests {
         // All four are in view: nothing can go, so the threshold rises instead.
         assert_eq!(stream.stats().bytes, 4000);
         assert!(stream.memory_adjusted_screen_space_error() > 16.0);
+        // A new threshold from the user replaces the adjusted one at once.
+        stream.options.maximum_screen_space_error = 40.0;
+        stream.update(&camera);
+        assert!(stream.memory_adjusted_screen_space_error() >= 40.0);
         // Looking away: the children leave the view and are evicted down to the budget.
         let away = ViewCamera::new(
             DVec3::new(0.0, 0.0, 30.0),

@@ -57,11 +57,13 @@ pub fn select(tree: &mut Tree, camera: &ViewCamera, max_sse: f64, frame: u64) ->
         return out;
     }
     execute(tree, &f, &mut out);
-    let key = |t: &TileId| (tree.tiles[*t].now.distance, tree.tiles[*t].depth);
+    // Nearest first, then shallower, then in tree order (so equal keys sort together).
+    let distance = |t: &TileId| tree.tiles[*t].now.distance;
     out.requests.sort_by(|a, b| {
-        key(a)
-            .partial_cmp(&key(b))
-            .unwrap_or(std::cmp::Ordering::Equal)
+        distance(a)
+            .total_cmp(&distance(b))
+            .then(tree.tiles[*a].depth.cmp(&tree.tiles[*b].depth))
+            .then(a.cmp(b))
     });
     out.requests.dedup();
     out
