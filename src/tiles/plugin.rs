@@ -112,7 +112,7 @@ impl Tileset {
     }
 }
 
-/// Marks the camera tiles are selected for (else the first active perspective camera);
+/// Marks the camera tiles are selected for (else an active perspective camera);
 /// `viewport` stands in for the pixel size of a camera with no render target.
 #[derive(Component, Reflect, Debug, Clone, Default, PartialEq)]
 #[reflect(Component, Debug, Clone, Default)]
@@ -211,24 +211,28 @@ pub(super) fn view_camera(
     cameras: &CameraQuery,
     frame: &RenderFrame,
 ) -> Option<(ViewCamera, Entity, Vec3)> {
-    let (entity, camera, transform, projection, marker) = cameras
+    let (entity, transform, fov, near, far, size) = cameras
         .iter()
         .filter(|(_, c, ..)| c.is_active)
-        .max_by_key(|(.., m)| m.is_some())?;
-    let Projection::Perspective(p) = projection else {
-        return None;
-    };
-    let size = marker
-        .and_then(|m| m.viewport)
-        .or_else(|| camera.physical_viewport_size())?;
+        .filter_map(|(e, camera, transform, projection, marker)| {
+            let Projection::Perspective(p) = projection else {
+                return None;
+            };
+            let size = marker
+                .and_then(|m| m.viewport)
+                .or_else(|| camera.physical_viewport_size())?;
+            Some(((e, transform, p.fov, p.near, p.far, size), marker.is_some()))
+        })
+        .max_by_key(|(_, marked)| *marked)?
+        .0;
     let t = transform.compute_transform();
     let mut view = ViewCamera::new(
         frame.to_ecef(t.translation.as_dvec3()),
         frame.direction_to_ecef(t.forward().as_vec3().as_dvec3()),
         frame.direction_to_ecef(t.up().as_vec3().as_dvec3()),
-        f64::from(p.fov),
+        f64::from(fov),
         [f64::from(size.x), f64::from(size.y)],
     );
-    (view.near, view.far) = (f64::from(p.near), f64::from(p.far));
+    (view.near, view.far) = (f64::from(near), f64::from(far));
     Some((view, entity, t.translation))
 }

@@ -469,13 +469,14 @@ fn place_and_show(
     frame: &RenderFrame,
     instances: &mut Instances,
 ) {
+    let selected: std::collections::HashSet<TileId> = selected.iter().copied().collect();
     for slot in s.contents.values() {
         let Some((mut t, mut v)) = slot.entity.and_then(|e| instances.get_mut(e).ok()) else {
             continue;
         };
         let tile = &stream.tree.tiles[slot.request.tile];
         let model = tile.transform * DMat4::from_translation(slot.rtc) * Y_UP_TO_Z_UP;
-        *t = Transform::from_matrix(frame.render_matrix(model));
+        t.set_if_neq(Transform::from_matrix(frame.render_matrix(model)));
         let shown = slot.settled && selected.contains(&slot.request.tile);
         v.set_if_neq(if shown {
             Visibility::Inherited
