@@ -129,15 +129,6 @@ impl Obb {
             radius: (h.x_axis + h.y_axis + h.z_axis).length(),
         }
     }
-
-    /// The eight corners.
-    pub fn corners(&self) -> [DVec3; 8] {
-        let h = &self.half_axes;
-        std::array::from_fn(|i| {
-            let s = |bit: usize| if i & bit == 0 { -1.0 } else { 1.0 };
-            self.center + h.x_axis * s(1) + h.y_axis * s(2) + h.z_axis * s(4)
-        })
-    }
 }
 
 fn classify(distance: f64, radius: f64) -> Intersect {
