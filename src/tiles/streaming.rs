@@ -475,7 +475,7 @@ fn place_and_show(
             continue;
         };
         let tile = &stream.tree.tiles[slot.request.tile];
-        let model = tile.transform * DMat4::from_translation(slot.rtc) * Y_UP_TO_Z_UP;
+        let model = *tile.transform * DMat4::from_translation(slot.rtc) * Y_UP_TO_Z_UP;
         t.set_if_neq(Transform::from_matrix(frame.render_matrix(model)));
         let shown = slot.settled && selected.contains(&slot.request.tile);
         v.set_if_neq(if shown {

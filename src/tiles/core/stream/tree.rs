@@ -3,6 +3,8 @@
 //! A tile that links to more tree (an external tileset, a subtree) is Cesium's placeholder:
 //! it holds one child once loaded and is never drawn.
 
+use std::sync::Arc;
+
 use glam::DMat4;
 
 use super::implicit::{self, Coord, Subtree};
@@ -36,7 +38,7 @@ pub struct Content {
     /// Bytes held while loaded.
     pub bytes: u64,
     /// `content.boundingVolume`, ECEF.
-    pub volume: Option<Volume>,
+    pub volume: Option<Box<Volume>>,
 }
 
 /// What more tree a tile links to.
@@ -73,8 +75,8 @@ pub struct Implicit {
     pub root_volume: VolumeJson,
     /// The root's geometric error as written.
     pub geometric_error: f64,
-    /// The world transform of the tile holding it.
-    pub transform: DMat4,
+    /// The world transform of the tile holding it (shared by its tiles).
+    pub transform: Arc<DMat4>,
     /// Refinement of its tiles.
     pub refine: Refine,
     /// Content URI templates, resolved against the folder of its tileset JSON.
@@ -123,18 +125,18 @@ pub struct Tile {
     pub depth: u32,
     /// ADD or REPLACE.
     pub refine: Refine,
-    /// World (ECEF) transform of the tile.
-    pub transform: DMat4,
+    /// World (ECEF) transform of the tile, shared with its parent when it has none of its own.
+    pub transform: Arc<DMat4>,
     /// Bounding volume, ECEF.
     pub volume: Volume,
     /// Viewer request volume, ECEF.
-    pub request_volume: Option<Volume>,
+    pub request_volume: Option<Box<Volume>>,
     /// Geometric error scaled by the transform's largest axis scale.
     pub geometric_error: f64,
     /// Renderable contents.
     pub contents: Vec<Content>,
     /// A link to more tree.
-    pub link: Option<LinkSlot>,
+    pub link: Option<Box<LinkSlot>>,
     /// Implicit coordinates.
     pub implicit: Option<Coord>,
     /// This frame's values.
@@ -265,14 +267,8 @@ impl Tree {
         let mut tree = Tree::default();
         let scale = max_scale(&tileset.root.transform.unwrap_or(DMat4::IDENTITY));
         tree.geometric_error = tileset.geometric_error * scale;
-        tree.add_tile(
-            &tileset.root,
-            None,
-            DMat4::IDENTITY,
-            Refine::Replace,
-            uri,
-            0,
-        );
+        let identity = Arc::new(DMat4::IDENTITY);
+        tree.add_tile(&tileset.root, None, identity, Refine::Replace, uri, 0);
         tree
     }
 
@@ -280,7 +276,7 @@ impl Tree {
     pub fn attach_external(&mut self, at: TileId, tileset: &TilesetJson, uri: &str) {
         let (transform, refine, depth) = {
             let t = &self.tiles[at];
-            (t.transform, t.refine, t.depth + 1)
+            (t.transform.clone(), t.refine, t.depth + 1)
         };
         self.add_tile(&tileset.root, Some(at), transform, refine, uri, depth);
     }
@@ -298,12 +294,15 @@ impl Tree {
         &mut self,
         json: &TileJson,
         parent: Option<TileId>,
-        parent_transform: DMat4,
+        parent_transform: Arc<DMat4>,
         parent_refine: Refine,
         file: &str,
         depth: u32,
     ) -> TileId {
-        let transform = parent_transform * json.transform.unwrap_or(DMat4::IDENTITY);
+        let transform = match json.transform {
+            Some(m) => Arc::new(*parent_transform * m),
+            None => parent_transform,
+        };
         let refine = json.refine.unwrap_or(parent_refine);
         let base = folder(file);
         let id = format!("{file}#{}", json.pointer);
@@ -315,7 +314,7 @@ impl Tree {
                 json: imp.clone(),
                 root_volume: json.bounding_volume,
                 geometric_error: json.geometric_error,
-                transform,
+                transform: transform.clone(),
                 refine,
                 content_templates: json
                     .contents
@@ -331,18 +330,18 @@ impl Tree {
                 tiling,
                 coord: Coord::ROOT,
             };
-            link = Some(LinkSlot {
+            link = Some(Box::new(LinkSlot {
                 link: link_kind,
                 uri,
                 state: LoadState::Unloaded,
-            });
+            }));
         } else if json.contents.len() == 1 && is_json(&json.contents[0].uri) {
             let uri = resolve(base, &json.contents[0].uri);
-            link = Some(LinkSlot {
+            link = Some(Box::new(LinkSlot {
                 link: Link::External,
                 uri,
                 state: LoadState::Unloaded,
-            });
+            }));
         } else {
             contents = json
                 .contents
@@ -351,7 +350,10 @@ impl Tree {
                     uri: resolve(base, &c.uri),
                     state: LoadState::Unloaded,
                     bytes: 0,
-                    volume: c.bounding_volume.as_ref().map(|v| volume(v, &transform)),
+                    volume: c
+                        .bounding_volume
+                        .as_ref()
+                        .map(|v| Box::new(volume(v, &transform))),
                 })
                 .collect();
         }
@@ -361,12 +363,12 @@ impl Tree {
             children: Vec::new(),
             depth,
             refine,
-            transform,
+            transform: transform.clone(),
             volume: volume(&json.bounding_volume, &transform),
             request_volume: json
                 .viewer_request_volume
                 .as_ref()
-                .map(|v| volume(v, &transform)),
+                .map(|v| Box::new(volume(v, &transform))),
             geometric_error: json.geometric_error * max_scale(&transform),
             contents,
             link,
@@ -375,7 +377,7 @@ impl Tree {
         };
         let me = self.push(tile);
         for child in &json.children {
-            self.add_tile(child, Some(me), transform, refine, file, depth + 1);
+            self.add_tile(child, Some(me), transform.clone(), refine, file, depth + 1);
         }
         me
     }
@@ -405,10 +407,12 @@ impl Tree {
                 .collect(),
             None => Vec::new(),
         };
-        let link = subtree.is_none().then(|| LinkSlot {
-            link: Link::Subtree { tiling, coord },
-            uri: coord.expand(&imp.subtree_template),
-            state: LoadState::Unloaded,
+        let link = subtree.is_none().then(|| {
+            Box::new(LinkSlot {
+                link: Link::Subtree { tiling, coord },
+                uri: coord.expand(&imp.subtree_template),
+                state: LoadState::Unloaded,
+            })
         });
         let tile = Tile {
             id: format!("{}@{}", imp.id, coord.path(octree)),
@@ -416,7 +420,7 @@ impl Tree {
             children: Vec::new(),
             depth: imp.depth + coord.level,
             refine: imp.refine,
-            transform: imp.transform,
+            transform: imp.transform.clone(),
             volume: volume(&v, &imp.transform),
             request_volume: None,
             geometric_error: imp.geometric_error / f64::from(1u32 << coord.level.min(31))
@@ -436,7 +440,7 @@ impl Tree {
         let Some(LinkSlot {
             link: Link::Subtree { tiling, coord },
             ..
-        }) = self.tiles[at].link.clone()
+        }) = self.tiles[at].link.as_deref().cloned()
         else {
             return Err(TilesError::Json("not a subtree placeholder".into()));
         };
