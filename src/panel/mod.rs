@@ -3,7 +3,7 @@
 //! A section is a system taking the section's `egui::Ui` as input
 //! (`InMut<egui::Ui>`) plus any system parameters; concerns register theirs with
 //! [`PanelAppExt::add_panel_section`] and the panel runs them in order inside its window, in
-//! bevy_egui's [`EguiPrimaryContextPass`]. Sections read state and send messages (the rig
+//! bevy_egui's [`EguiPrimaryContextPass`](bevy_egui::EguiPrimaryContextPass). Sections read state and send messages (the rig
 //! sections send [`PoseCommand`](crate::rig::PoseCommand) and
 //! [`PlayMotion`](crate::rig::PlayMotion)) rather than mutating other concerns directly.
 //!

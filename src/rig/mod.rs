@@ -21,7 +21,7 @@
 //! * [`clip`]: pose clips ⇄ `AnimationClip`s.
 //! * [`library`]: the [`MotionLibrary`] resource.
 //! * [`playback`]: library clips retargeted onto each character, [`PlayMotion`], [`BlendMotions`].
-//! * [`picking`], [`pointer`] and [`editor`]: bone proxies, hover / press / drag / release
+//! * [`picking`], [`pointer`](mod@pointer) and [`editor`]: bone proxies, hover / press / drag / release
 //!   with the pointer, [`PoseEditor`], [`PoseCommand`], [`PoseEdited`].
 //! * [`check`]: the per-frame [`PoseReport`], highlighted offending joints, balance gizmos.
 //! * [`RigPlugin`] registers them all.

@@ -1,4 +1,4 @@
-//! Spawning characters: the procedural [prototype](super::prototype) from a
+//! Spawning characters: the procedural [prototype] from a
 //! [`PrototypeCharacter`] component, and a [`Rig`] for any spawned glTF skin from a
 //! [`GltfRig`] component.
 //!

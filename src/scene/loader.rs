@@ -3,7 +3,7 @@
 //!
 //! Stages: parse ([`three_ds::parse`]) → scene graph ([`SceneGraph::build`]) → textures
 //! resolved next to the file ([`super::texture_lookup`]) → materials
-//! ([`super::materials`]) → meshes → animation clip → scene world ([`super::world`]).
+//! ([`super::materials`]) → meshes → animation clip → scene world (`world`).
 //! A missing texture is a warning and a visible checkerboard, not a failed load.
 
 use bevy::asset::io::Reader;

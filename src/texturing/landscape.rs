@@ -1,11 +1,11 @@
 //! The paper's Fig. 5 scene as Bevy entities: a [`Landscape`] spawns the meadow of
-//! [`content::meadow`](super::content::meadow) (terrain and the land round it, pond bed and
+//! [`content::meadow`] (terrain and the land round it, pond bed and
 //! water, trees, flowers, grass, a vase and pillars, optionally a sun) with textured
 //! materials, and a [`ProceduralSky`] camera gets the generated sky as skybox and environment
 //! light, which is what the water reflects ("the water body can map the scene in the sky").
 //! The water is blended over its bed ("the river bottom can be seen"), and [`Ripples`] scroll
 //! its normal map. The grass sways in the [`Wind`]: morph targets (a lean and a wave along
-//! x, a slower wave along z, from [`content::grass_sway`](super::content::grass_sway)) blended
+//! x, a slower wave along z, from [`content::grass_sway`]) blended
 //! on the GPU by weights that change with time, each tuft a little after the one upwind.
 //!
 //! Textures and materials are made once, when the first landscape or sky appears, and kept
@@ -82,7 +82,7 @@ pub enum LandscapePart {
     Canopy,
     /// A flower.
     Flower,
-    /// The grass tufts of one patch ([`content::GrassPatch`](super::content::GrassPatch)).
+    /// The grass tufts of one patch ([`content::GrassPatch`]).
     Grass,
     /// A vase or a pillar.
     Stone,
@@ -515,7 +515,7 @@ pub(super) fn add_sky(
 pub const GUST_TIP: f32 = 0.12;
 
 /// Sways a mesh with the morph targets of
-/// [`content::grass_sway`](super::content::grass_sway) (a lean along x, and the quadrature
+/// [`content::grass_sway`] (a lean along x, and the quadrature
 /// parts of a wave along x and of a slower one along z): the weights follow the two waves, so
 /// the tips trace a wandering loop, and each vertex follows them as they roll past its `x`
 /// (made for waves of `GUST_SPEED × period` metres). The landscape puts it on its grass.
@@ -557,7 +557,7 @@ impl Wind {
         }
     }
 
-    /// The morph weights of [`content::grass_sway`](super::content::grass_sway)'s targets at
+    /// The morph weights of [`content::grass_sway`]'s targets at
     /// time `t` seconds ([`wind::sway_weights`]).
     pub fn weights(&self, t: f32) -> [f32; content::SWAY_TARGETS] {
         wind::sway_weights(self.strength, self.period, self.delay, t)
@@ -582,7 +582,7 @@ pub(super) fn blow_wind(time: Res<Time>, mut swaying: Query<(&Wind, &mut MeshMor
     }
 }
 
-/// The morph targets of [`content::grass_sway`](super::content::grass_sway), target after
+/// The morph targets of [`content::grass_sway`], target after
 /// target as Bevy lays them out.
 fn sway_targets(grass: &MeshData) -> Vec<MorphAttributes> {
     let wavelength = wind::GUST_SPEED * Wind::default().period;

@@ -305,7 +305,7 @@ fn prune(sight: Sight, waypoints: &mut Vec<UVec2>) {
 }
 
 /// Greedy octile shortcuts over a waypoint sequence (the hierarchy's node path): from each
-/// kept point, skip ahead — at most `window` points — while the [`octile_line`] to the next
+/// kept point, skip ahead — at most `window` points — while the `octile_line` to the next
 /// point is legal. An octile line is a shortest path, so this never lengthens a route.
 /// Returns the kept indices, first and last included; `window < 2` keeps every point.
 ///

@@ -8,7 +8,7 @@
 //! building's own origin, e.g. its [`centroid`], or a block's centre for a [`Batch`]), so a
 //! footprint 20 km from the scene origin loses nothing. Only the finished mesh is turned into
 //! `MeshData`'s `f32`, in Bevy's y-up axes: `(x, y, z) = (east, up, −north)` (see
-//! [`enu_to_y_up`]). That map is a proper rotation (determinant +1), so the faces that are
+//! `enu_to_y_up`). That map is a proper rotation (determinant +1), so the faces that are
 //! counter-clockwise seen from outside in east-north-up stay counter-clockwise, and the
 //! outward normals stay outward.
 //!

@@ -21,7 +21,7 @@
 //! The searches return exactly the maximum a full search gives, but test few triangles:
 //! - a probe stops as soon as it is known not to raise the running maximum, which starts at
 //!   the quadric's own estimate (a smaller deviation changes nothing);
-//! - every triangle carries its centroid and radius ([`Bounded`]), and one that cannot beat
+//! - every triangle carries its centroid and radius (`Bounded`), and one that cannot beat
 //!   the nearest found so far is skipped untested;
 //! - input-to-star probes try the star triangle the previous probe ended on first, and each
 //!   star triangle remembers an input triangle whose centroid came near it: the first one

@@ -18,7 +18,7 @@
 //! 5. **Deviation** (`Collapser::deviation`): how far the star the collapse leaves lies from
 //!    the input surface both points stand for, both ways ([`super::footprint`]).
 //!
-//! The scratch space ([`Scratch`]) is reused by every collapse; marks use epochs, so nothing is
+//! The scratch space (`Scratch`) is reused by every collapse; marks use epochs, so nothing is
 //! cleared between collapses.
 
 use glam::Vec3;
