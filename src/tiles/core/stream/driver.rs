@@ -80,6 +80,8 @@ pub struct TileStream {
     in_flight: usize,
     bytes: u64,
     held: Vec<TileId>,
+    loaded: usize,
+    failed: usize,
     adjusted_sse: f64,
     adjusted_base: f64,
 }
@@ -115,6 +117,8 @@ impl TileStream {
             in_flight: 0,
             bytes: 0,
             held: Vec::new(),
+            loaded: 0,
+            failed: 0,
             adjusted_sse: options.maximum_screen_space_error,
             adjusted_base: options.maximum_screen_space_error,
         };
@@ -217,6 +221,7 @@ impl TileStream {
             for (i, c) in self.tree.tiles[t].contents.iter_mut().enumerate() {
                 if c.state == LoadState::Ready {
                     self.bytes -= c.bytes;
+                    self.loaded -= 1;
                     c.state = LoadState::Unloaded;
                     c.bytes = 0;
                     out.push((t, i));
@@ -238,6 +243,7 @@ impl TileStream {
             c.state = LoadState::Ready;
             c.bytes = bytes;
             self.bytes += bytes;
+            self.loaded += 1;
             self.in_flight -= 1;
             if first {
                 self.held.push(tile);
@@ -259,6 +265,7 @@ impl TileStream {
         {
             *s = LoadState::Failed;
             self.in_flight -= 1;
+            self.failed += 1;
         }
     }
 
@@ -295,6 +302,7 @@ impl TileStream {
         link.state = if result.is_ok() {
             LoadState::Ready
         } else {
+            self.failed += 1;
             LoadState::Failed
         };
         result
@@ -361,28 +369,14 @@ impl TileStream {
         Ok(())
     }
 
-    /// Counts.
+    /// Counts (kept as requests come and go, so reading them costs nothing).
     pub fn stats(&self) -> StreamStats {
-        let tiles = &self.tree.tiles;
-        let contents = tiles.iter().flat_map(|t| t.contents.iter());
-        let failed = contents
-            .clone()
-            .filter(|c| c.state == LoadState::Failed)
-            .count()
-            + tiles
-                .iter()
-                .filter(|t| {
-                    t.link
-                        .as_ref()
-                        .is_some_and(|l| l.state == LoadState::Failed)
-                })
-                .count();
         StreamStats {
-            tiles: tiles.len(),
-            loaded: contents.filter(|c| c.state == LoadState::Ready).count(),
+            tiles: self.tree.tiles.len(),
+            loaded: self.loaded,
             bytes: self.bytes,
             in_flight: self.in_flight,
-            failed,
+            failed: self.failed,
         }
     }
 
@@ -483,6 +477,7 @@ mod tests {
         let u = stream.update(&away);
         assert_eq!(u.evict.len(), 2);
         assert!(stream.stats().bytes <= 2500);
+        assert_eq!(stream.stats().loaded, 2, "the counts follow the evictions");
     }
 
     #[test]

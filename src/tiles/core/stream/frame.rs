@@ -6,6 +6,7 @@
 use glam::{DMat3, DMat4, DVec3, Mat4, Vec3};
 
 use super::ellipsoid;
+use crate::gis::core::crs::Y_UP_FROM_ENU;
 
 /// The y-up render frame: `render = rotation · (ecef − origin)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,10 +41,9 @@ impl RenderFrame {
             let on_surface = ellipsoid::scale_to_surface(anchor).unwrap_or(anchor);
             ellipsoid::east_north_up(on_surface)
         };
-        let y_up_from_enu = DMat3::from_cols(DVec3::X, -DVec3::Z, DVec3::Y);
         Self {
             origin: anchor,
-            rotation: y_up_from_enu * enu.transpose(),
+            rotation: Y_UP_FROM_ENU * enu.transpose(),
         }
     }
 
