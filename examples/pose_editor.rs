@@ -5,6 +5,7 @@
 //! ```text
 //! cargo run --release --example pose_editor
 //! cargo run --release --example pose_editor -- --bvh ../shared/corpus/bvh/01_01.bvh
+//! cargo run --release --example pose_editor -- --rig ../shared/corpus/gltf/CesiumMan.glb
 //! cargo run --release --example pose_editor -- --demo --screenshot out.png [--frames N]
 //! cargo run --release --example pose_editor -- --input-report DIR
 //! ```
@@ -16,7 +17,9 @@
 //! window events (cursor and button messages into Bevy's input) and prints what it did as
 //! JSON; `--screenshot` saves the window after `--frames` frames (default 200) and exits;
 //! `--input-report DIR` prints what the real-input check of `.ci/run` needs (see
-//! `support/input_report.rs`).
+//! `support/input_report.rs`). `--rig FILE.glb` puts your own glTF character in place of the
+//! prototype (`GltfRig::default()`): the clips are mapped onto it by its humanoid shape, and
+//! the panel's "Joint map" shows how (or why it cannot play them).
 //!
 //! The clip shipped in `assets/mocap/` is the first 8 s of CMU subject 01 trial 01 at 30 fps
 //! (see `assets/README.md`); a procedural "wave" clip is generated in code as a second clip
@@ -25,11 +28,13 @@
 use std::f32::consts::PI;
 use std::path::PathBuf;
 
+use bevy::asset::io::AssetSourceBuilder;
 use bevy::input::ButtonState;
 use bevy::input::mouse::MouseButtonInput;
 use bevy::prelude::*;
 use bevy::render::view::screenshot::{Screenshot, save_to_disk};
 use bevy::window::{CursorMoved, PrimaryWindow, WindowEvent};
+use bevy::world_serialization::WorldAssetRoot;
 use bevy_walkthrough::panel::PanelPlugin;
 use bevy_walkthrough::prelude::*;
 use bevy_walkthrough::rig::bvh;
@@ -48,6 +53,7 @@ const SHIPPED: &str = "mocap/cmu_01_01_jumps.bvh";
 #[derive(Resource, Debug, Clone, Default)]
 struct Args {
     bvh: Option<PathBuf>,
+    rig: Option<PathBuf>,
     screenshot: Option<PathBuf>,
     frames: u32,
     demo: bool,
@@ -63,13 +69,14 @@ fn parse_args() -> Args {
     while let Some(a) = it.next() {
         match a.as_str() {
             "--bvh" => args.bvh = it.next().map(PathBuf::from),
+            "--rig" => args.rig = it.next().map(PathBuf::from),
             "--screenshot" => args.screenshot = it.next().map(PathBuf::from),
             "--frames" => args.frames = it.next().and_then(|n| n.parse().ok()).unwrap_or(200),
             "--demo" => args.demo = true,
             "--input-report" => args.input_report = it.next().map(PathBuf::from),
             _ => {
                 eprintln!(
-                    "usage: pose_editor [--bvh FILE] [--demo] [--screenshot FILE.png [--frames N]] [--input-report DIR]"
+                    "usage: pose_editor [--bvh FILE] [--rig FILE.glb] [--demo] [--screenshot FILE.png [--frames N]] [--input-report DIR]"
                 );
                 std::process::exit(2);
             }
@@ -82,6 +89,14 @@ fn main() {
     let args = parse_args();
     let report = args.input_report.clone().map(InputReport::new);
     let mut app = App::new();
+    if let Some(dir) = args.rig.as_ref().and_then(|r| r.parent()) {
+        // Bevy resolves relative source paths against the executable; this one is the user's.
+        let dir = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf());
+        app.register_asset_source(
+            "rig",
+            AssetSourceBuilder::platform_default(&dir.to_string_lossy(), None),
+        );
+    }
     app.add_plugins((
         DefaultPlugins.set(WindowPlugin {
             primary_window: Some(Window {
@@ -125,10 +140,22 @@ fn setup(
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
     mut editor: ResMut<PoseEditor>,
+    args: Res<Args>,
+    assets: Res<AssetServer>,
 ) {
-    let hero = commands
-        .spawn((PrototypeCharacter::default(), Reported))
-        .id();
+    let file = args.rig.as_ref().and_then(|r| r.file_name());
+    let hero = match file {
+        Some(file) => {
+            let path = format!("rig://{}", file.to_string_lossy());
+            let scene = assets.load(GltfAssetLabel::Scene(0).from_asset(path));
+            commands
+                .spawn((WorldAssetRoot(scene), GltfRig::default()))
+                .id()
+        }
+        None => commands
+            .spawn((PrototypeCharacter::default(), Reported))
+            .id(),
+    };
     commands.insert_resource(Hero(hero));
     editor.focus = Some(hero);
     commands.spawn((

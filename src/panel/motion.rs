@@ -1,5 +1,6 @@
-//! The motion library section: every clip with its length, a Play button per clip for the
-//! current character (cross-faded), and a two-clip blend with a weight slider.
+//! The motion library section: every clip with its length, how many core joints it drives on
+//! the current character (or why it cannot play), a Play button per clip (cross-faded), a
+//! two-clip blend with a weight slider, and the character's joint map ([`BoneMapReport`]).
 
 use std::time::Duration;
 
@@ -10,7 +11,10 @@ use bevy_egui::egui;
 use super::PanelAppExt;
 
 use super::pose::current_character;
-use crate::rig::{BlendMotions, CharacterMotions, MotionLibrary, PlayMotion, PoseEditor, Rig};
+use crate::rig::humanoid::CORE;
+use crate::rig::{
+    BlendMotions, BoneMapReport, CharacterMotions, MotionLibrary, PlayMotion, PoseEditor, Rig,
+};
 
 /// Registers the "Motion library" section (order 20) and its state.
 pub fn add_section(app: &mut App) {
@@ -51,6 +55,7 @@ pub struct MotionSectionParams<'w, 's> {
     library: Res<'w, MotionLibrary>,
     rigs: Query<'w, 's, (Entity, &'static Rig)>,
     motions: Query<'w, 's, &'static CharacterMotions>,
+    reports: Query<'w, 's, &'static BoneMapReport>,
     play: MessageWriter<'w, PlayMotion>,
     blend: MessageWriter<'w, BlendMotions>,
 }
@@ -69,6 +74,7 @@ pub fn motion_section(InMut(ui): InMut<egui::Ui>, mut p: MotionSectionParams) {
     let prepared = character
         .and_then(|c| p.rigs.get(c).ok())
         .and_then(|(_, rig)| p.motions.get(rig.player).ok());
+    let report = character.and_then(|c| p.reports.get(c).ok());
     ui.add(
         egui::Slider::new(&mut p.state.transition, 0.0..=2.0)
             .text("cross-fade (s)")
@@ -84,6 +90,19 @@ pub fn motion_section(InMut(ui): InMut<egui::Ui>, mut p: MotionSectionParams) {
                     clip.frames(),
                     clip.duration()
                 ));
+                match report.and_then(|r| r.clip(name)) {
+                    Some(m) if m.error.is_some() => {
+                        ui.colored_label(egui::Color32::LIGHT_RED, "cannot play")
+                            .on_hover_text(m.error.clone().unwrap_or_default());
+                    }
+                    Some(m) => {
+                        ui.label(format!("{}/{} core", m.core_mapped, CORE.len()))
+                            .on_hover_text(format!("not driven: {:?}", m.core_unmapped));
+                    }
+                    None => {
+                        ui.label("");
+                    }
+                }
                 let playable = prepared.is_some_and(|m| m.get(name).is_some());
                 if ui
                     .add_enabled(playable, egui::Button::new("Play"))
@@ -100,7 +119,45 @@ pub fn motion_section(InMut(ui): InMut<egui::Ui>, mut p: MotionSectionParams) {
                 ui.end_row();
             }
         });
+    if let Some(report) = report {
+        joint_map(ui, report);
+    }
     blend_rows(ui, &mut p, character);
+}
+
+/// The character's joint map: its humanoid reading, then each library joint of the first
+/// clip with its rig joint, how it was matched and how sure.
+fn joint_map(ui: &mut egui::Ui, report: &BoneMapReport) {
+    egui::CollapsingHeader::new(format!(
+        "Joint map ({}/{} core joints found)",
+        report.core_found,
+        CORE.len()
+    ))
+    .show(ui, |ui| {
+        if let Some(why) = &report.not_humanoid {
+            ui.colored_label(
+                egui::Color32::YELLOW,
+                format!("Not read as a humanoid: {why}"),
+            );
+        }
+        let Some(clip) = report.clips.first() else {
+            return;
+        };
+        ui.label(format!("Clip {:?}:", clip.clip));
+        egui::Grid::new("joint map").striped(true).show(ui, |ui| {
+            for pair in &clip.pairs {
+                ui.label(&pair.library_joint);
+                ui.label(pair.rig_joint.as_deref().unwrap_or("—"));
+                ui.label(pair.how.as_deref().unwrap_or(""));
+                ui.label(if pair.rig_joint.is_some() {
+                    format!("{:.0} %", pair.confidence * 100.0)
+                } else {
+                    String::new()
+                });
+                ui.end_row();
+            }
+        });
+    });
 }
 
 fn blend_rows(ui: &mut egui::Ui, p: &mut MotionSectionParams, character: Option<Entity>) {

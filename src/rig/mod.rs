@@ -9,7 +9,10 @@
 //! * [`skeleton`]: joints, poses, forward kinematics, skin, controllers.
 //! * [`bvh`]: a tolerant BVH parser, an exact writer, conversion to skeleton poses and back.
 //! * [`prototype`] (with [`tube`]): the procedural humanoid and its skinned mesh.
-//! * [`retarget`]: name maps (CMU, Mixamo, Biovision) and rotation/root-motion retargeting.
+//! * [`humanoid`]: any humanoid skeleton read by its shape (hips, spine, head, limbs), names
+//!   confirming ([`humanoid::analyse`]); [`gltf_skin`] reads a glTF skin without Bevy.
+//! * [`retarget`]: joint maps and rotation/root-motion retargeting; [`retarget_quality`]:
+//!   foot sliding and end-effector error of a retargeted clip.
 //! * [`pose_edit`] (with [`euler`]): eq. (10), Euler orders, joint limits, undo/redo, keys.
 //! * [`plausibility`] (with [`limits`]): range of motion, speeds, Newton–Euler torques,
 //!   balance over the support polygon, ground contact.
@@ -21,6 +24,8 @@
 //! * [`clip`]: pose clips ⇄ `AnimationClip`s.
 //! * [`library`]: the [`MotionLibrary`] resource.
 //! * [`playback`]: library clips retargeted onto each character, [`PlayMotion`], [`BlendMotions`].
+//! * [`report`]: [`BoneMapReport`] (how the library maps onto a character), [`BoneMapReported`]
+//!   and [`MotionUnplayable`] messages.
 //! * [`picking`], [`pointer`](mod@pointer) and [`editor`]: bone proxies, hover / press / drag / release
 //!   with the pointer, [`PoseEditor`], [`PoseCommand`], [`PoseEdited`].
 //! * [`check`]: the per-frame [`PoseReport`], highlighted offending joints, balance gizmos.
@@ -49,7 +54,8 @@
 pub(crate) mod core;
 
 pub use self::core::{
-    bvh, euler, limits, plausibility, pose_edit, prototype, retarget, skeleton, tube,
+    bvh, euler, gltf_skin, humanoid, limits, plausibility, pose_edit, prototype, retarget,
+    retarget_quality, skeleton, tube,
 };
 
 pub mod character;
@@ -63,6 +69,7 @@ pub mod picking;
 pub mod playback;
 mod plugin;
 pub mod pointer;
+pub mod report;
 pub mod spawn;
 
 pub use character::{BoneMapSpec, Rig, RigJoint, name_path_targets};
@@ -75,4 +82,7 @@ pub use picking::{BoneProxy, ProxyMaterials};
 pub use playback::{AutoplayMotion, BlendMotions, CharacterMotion, CharacterMotions, PlayMotion};
 pub use plugin::{RigPlugin, RigSystems};
 pub use pointer::{BoneHit, BoneRayCast};
+pub use report::{
+    BoneMapReport, BoneMapReported, ClipMapping, JointMatch, JointPair, MotionUnplayable,
+};
 pub use spawn::{GltfRig, PrototypeCharacter, PrototypeParts};

@@ -11,11 +11,14 @@
 
 use std::time::Duration;
 
+use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 
 use super::character::{BoneMapSpec, Rig};
 use super::clip::{ClipTargets, animation_clip};
+use super::humanoid::CORE;
 use super::library::{MotionClip, MotionLibrary};
+use super::report::{BoneMapReport, BoneMapReported, MotionUnplayable, clip_mapping};
 use super::retarget::{BoneMap, RetargetOptions, Retargeter};
 use super::skeleton::{PoseClip, Skeleton};
 
@@ -103,6 +106,10 @@ pub fn bone_map(spec: &BoneMapSpec, source: &Skeleton, target: &Skeleton) -> Bon
 /// A library clip retargeted onto `rig`; `None` when no joint maps.
 pub fn retarget_onto(rig: &Rig, clip: &MotionClip) -> Option<(PoseClip, usize)> {
     let map = bone_map(&rig.bone_map, &clip.skeleton, &rig.skeleton);
+    retarget_with(rig, clip, map)
+}
+
+fn retarget_with(rig: &Rig, clip: &MotionClip, map: BoneMap) -> Option<(PoseClip, usize)> {
     let mapped = map.mapped();
     if mapped == 0 {
         return None;
@@ -116,18 +123,28 @@ pub fn retarget_onto(rig: &Rig, clip: &MotionClip) -> Option<(PoseClip, usize)> 
     Some((retargeter.clip(&clip.poses), mapped))
 }
 
-/// Creates and refreshes every rig's [`CharacterMotions`] from the library.
+/// What [`sync_character_motions`] tells the world.
+#[derive(SystemParam)]
+pub struct MotionNews<'w> {
+    reported: MessageWriter<'w, BoneMapReported>,
+    unplayable: MessageWriter<'w, MotionUnplayable>,
+}
+
+/// Creates and refreshes every rig's [`CharacterMotions`] and [`BoneMapReport`] from the
+/// library; a clip that cannot play is reported once per revision ([`MotionUnplayable`] and
+/// a warning).
 pub fn sync_character_motions(
     mut commands: Commands,
     library: Res<MotionLibrary>,
-    rigs: Query<(Entity, Ref<Rig>)>,
+    mut rigs: Query<(Entity, Ref<Rig>, Option<&mut BoneMapReport>)>,
     mut motions: Query<&mut CharacterMotions>,
     mut graphs: ResMut<Assets<AnimationGraph>>,
     mut clips: ResMut<Assets<AnimationClip>>,
+    mut news: MotionNews,
 ) {
-    for (entity, rig) in &rigs {
+    for (entity, rig, report) in &mut rigs {
         let existing = motions.get_mut(rig.player).ok();
-        if !library.is_changed() && !rig.is_changed() && existing.is_some() {
+        if !library.is_changed() && !rig.is_changed() && existing.is_some() && report.is_some() {
             continue;
         }
         let rebuild_all = rig.is_changed();
@@ -139,12 +156,41 @@ pub fn sync_character_motions(
             },
             |m| m.clone(),
         );
+        let mut replaced = None;
+        let report = match report {
+            Some(r) if !rebuild_all => r.into_inner(),
+            _ => replaced.insert(BoneMapReport::of_rig(&rig)),
+        };
         for (name, clip) in library.iter() {
             let known = state.motions.iter().position(|m| m.name == name);
-            if known.is_some_and(|i| state.motions[i].revision == clip.revision && !rebuild_all) {
+            let current = |revision: u64| revision == clip.revision && !rebuild_all;
+            let reported = report.clip(name).is_some_and(|c| current(c.revision));
+            if reported && known.is_none_or(|i| current(state.motions[i].revision)) {
                 continue;
             }
-            let Some((poses, mapped)) = retarget_onto(&rig, clip) else {
+            let map = bone_map(&rig.bone_map, &clip.skeleton, &rig.skeleton);
+            let mapping = clip_mapping(name, clip.revision, &clip.skeleton, &rig, &map);
+            if let Some(reason) = &mapping.error {
+                warn!("motion {name:?} cannot play on {entity}: {reason}");
+                news.unplayable.write(MotionUnplayable {
+                    character: entity,
+                    clip: name.to_owned(),
+                    reason: reason.clone(),
+                });
+            } else if !mapping.core_unmapped.is_empty() {
+                info!(
+                    "motion {name:?} on {entity}: {} of {} core joints driven; not {:?}",
+                    mapping.core_mapped,
+                    CORE.len(),
+                    mapping.core_unmapped
+                );
+            }
+            report.set_clip(mapping);
+            news.reported.write(BoneMapReported {
+                character: entity,
+                clip: name.to_owned(),
+            });
+            let Some((poses, mapped)) = retarget_with(&rig, clip, map) else {
                 continue;
             };
             let asset = animation_clip(&ClipTargets::of(&rig), &poses);
@@ -177,6 +223,9 @@ pub fn sync_character_motions(
             motion.frame_time = poses.frame_time;
             motion.frames = poses.poses.len();
             motion.mapped_joints = mapped;
+        }
+        if let Some(report) = replaced {
+            commands.entity(entity).insert(report);
         }
         commands
             .entity(rig.player)

@@ -20,6 +20,7 @@ use super::playback::{
     sync_character_motions,
 };
 use super::pointer::edit_with_pointer;
+use super::report::{BoneMapReport, BoneMapReported, MotionUnplayable};
 use super::spawn::{GltfRig, PrototypeCharacter, PrototypeParts, build_prototypes, rig_gltf_skins};
 
 // Kernel types held by the rig's components and resources, reflected as opaque values
@@ -191,12 +192,15 @@ fn add_assets_messages_and_types(app: &mut App) {
         .init_resource::<PoseEditor>()
         .init_resource::<PlausibilityConfig>()
         .add_message::<PlayMotion>()
+        .add_message::<BoneMapReported>()
+        .add_message::<MotionUnplayable>()
         .add_message::<BlendMotions>()
         .add_message::<PoseCommand>()
         .add_message::<PointerInput>()
         .register_type::<RigJoint>()
         .register_type::<BoneProxy>()
         .register_type::<AutoplayMotion>()
+        .register_type::<BoneMapReport>()
         .register_type::<Rig>()
         .register_type::<PrototypeCharacter>()
         .register_type::<PrototypeParts>()

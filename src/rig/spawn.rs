@@ -25,6 +25,7 @@ use bevy::prelude::*;
 use bevy::world_serialization::WorldInstanceReady;
 
 use super::character::{BoneMapSpec, Rig, RigJoint, name_path_targets, rest_in_model_space};
+use super::humanoid::{analyse, facing_correction};
 use super::prototype::{self, Proportions, Prototype};
 use super::skeleton::{Joint, Skeleton};
 
@@ -188,6 +189,9 @@ pub struct GltfRig {
     /// Rotation from the scene's space into the rig's model space, in which the character
     /// should face +Z with +Y up (e.g. `Quat::from_rotation_y(-FRAC_PI_2)` for one facing +X).
     pub model_rotation: Quat,
+    /// After `model_rotation`, turn a humanoid skeleton about +Y until its toes point along +Z
+    /// ([`facing_correction`]); [`Rig::frame`] holds the rotation used. On by default.
+    pub face_forward: bool,
 }
 
 impl Default for GltfRig {
@@ -196,6 +200,7 @@ impl Default for GltfRig {
             meters_per_unit: 1.0,
             bone_map: BoneMapSpec::Auto,
             model_rotation: Quat::IDENTITY,
+            face_forward: true,
         }
     }
 }
@@ -237,17 +242,18 @@ pub fn rig_gltf_skins(
     };
     let joints = skin.joints.clone();
     let local = |e: Entity| transforms.get(e).map_or(Transform::IDENTITY, |(t, _)| *t);
-    let mut skeleton_joints = Vec::with_capacity(joints.len());
-    let mut root_spaces = vec![Mat4::IDENTITY; joints.len()];
-    for (j, &e) in joints.iter().enumerate() {
-        let name = transforms
+    let name = |j: usize, e: Entity| {
+        transforms
             .get(e)
             .ok()
             .and_then(|(_, n)| n.map(|n| n.as_str().to_owned()))
-            .unwrap_or_else(|| format!("joint{j}"));
+            .unwrap_or_else(|| format!("joint{j}"))
+    };
+    // Each joint's parent joint, and for roots the transform of the entities above them.
+    let mut parents_and_spaces = Vec::with_capacity(joints.len());
+    for &e in &joints {
         let mut parent = None;
         let mut space = Mat4::IDENTITY;
-        let frame = Mat4::from_quat(settings.model_rotation);
         let mut cur = parents.get(e).ok().map(ChildOf::parent);
         while let Some(p) = cur.filter(|&p| p != root) {
             if let Some(k) = joints.iter().position(|&x| x == p) {
@@ -257,16 +263,34 @@ pub fn rig_gltf_skins(
             space = local(p).to_matrix() * space;
             cur = parents.get(p).ok().map(ChildOf::parent);
         }
-        let rest = match parent {
-            Some(_) => rest_in_model_space(Mat4::IDENTITY, &local(e)),
-            None => {
-                root_spaces[j] = frame * space;
-                rest_in_model_space(frame * space, &local(e))
-            }
-        };
-        skeleton_joints.push(Joint::new(name, parent, rest));
+        parents_and_spaces.push((parent, space));
     }
-    let skeleton = match Skeleton::new(skeleton_joints) {
+    let build = |frame: Quat| {
+        let frame = Mat4::from_quat(frame);
+        let mut root_spaces = vec![Mat4::IDENTITY; joints.len()];
+        let mut skeleton_joints = Vec::with_capacity(joints.len());
+        for (j, (&e, &(parent, space))) in joints.iter().zip(&parents_and_spaces).enumerate() {
+            let rest = match parent {
+                Some(_) => rest_in_model_space(Mat4::IDENTITY, &local(e)),
+                None => {
+                    root_spaces[j] = frame * space;
+                    rest_in_model_space(frame * space, &local(e))
+                }
+            };
+            skeleton_joints.push(Joint::new(name(j, e), parent, rest));
+        }
+        Skeleton::new(skeleton_joints).map(|s| (s, root_spaces))
+    };
+    let mut frame = settings.model_rotation;
+    let mut built = build(frame);
+    if let (Ok((skeleton, _)), true) = (&built, settings.face_forward) {
+        let turn = facing_correction(&analyse(skeleton));
+        if turn != Quat::IDENTITY {
+            frame = turn * frame;
+            built = build(frame);
+        }
+    }
+    let (skeleton, root_spaces) = match built {
         Ok(s) => s,
         Err(e) => {
             warn!("GltfRig on {root}: {e}");
@@ -298,7 +322,7 @@ pub fn rig_gltf_skins(
         .insert_if_new((AnimationPlayer::default(), AnimationTransitions::new()));
     let mut rig = Rig::new(skeleton, joints, targets, root_spaces, player);
     rig.meters_per_unit = settings.meters_per_unit;
-    rig.frame = settings.model_rotation;
+    rig.frame = frame;
     rig.bone_map = settings.bone_map.clone();
     commands.entity(root).insert(rig);
 }

@@ -3,6 +3,7 @@
 //! Euler round trips, plausibility, and robustness to truncation and bit flips.
 
 mod in_app;
+mod mapping;
 
 use bevy_walkthrough::rig::bvh::{self, Bvh, BvhError, BvhWarning};
 use bevy_walkthrough::rig::plausibility::{

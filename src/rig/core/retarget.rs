@@ -2,12 +2,14 @@
 //! action library; Bevy has no retargeting: Bevy issue 15612).
 //!
 //! Stages:
-//! 1. **Name map** ([`BoneMap::auto`]): each skeleton's naming convention is detected
-//!    ([`NameConvention`]: CMU/cgspeed as in `01_01.bvh`, Mixamo, or the Biovision "Collar"
-//!    names of `Boxing_Toes.bvh`), names are mapped to canonical CMU names (which the
-//!    [prototype](super::prototype) uses), and joints with equal canonical names pair up.
-//!    Note that `LeftShoulder` is the clavicle for CMU and Mixamo but the upper arm for
-//!    "Collar" files, which is why conventions are detected per skeleton.
+//! 1. **Joint map** ([`BoneMap::auto`]): each skeleton's joints get canonical CMU names
+//!    (which the [prototype](super::prototype) uses) from their humanoid shape
+//!    ([`humanoid::analyse`]), confirmed by names, and joints with equal canonical names pair
+//!    up. Joints the shape does not place (fingers, thumbs) and skeletons that are not
+//!    humanoid use names: the convention is detected ([`NameConvention`]: CMU/cgspeed as in
+//!    `01_01.bvh`, Mixamo, or the Biovision "Collar" names of `Boxing_Toes.bvh`) and the
+//!    names mapped. Note that `LeftShoulder` is the clavicle for CMU and Mixamo but the upper
+//!    arm for "Collar" files, which is why conventions are detected per skeleton.
 //! 2. **Rest alignment** (optional, on by default): for each mapped target joint, the
 //!    rotation `C` that turns its rest bone direction (towards its first mapped descendant at
 //!    non-zero distance) onto the source's. This absorbs T-pose/A-pose and splayed-leg rest
@@ -32,6 +34,7 @@
 
 use glam::{Quat, Vec3};
 
+use super::humanoid;
 use super::prototype::JOINT_NAMES;
 use super::skeleton::{Pose, PoseClip, Skeleton};
 
@@ -185,14 +188,10 @@ fn mirror_canonical(left: &str) -> String {
     }
 }
 
-/// Canonical names of every joint of a skeleton (convention detected from all its names).
+/// Canonical names of every joint of a skeleton: by its humanoid shape, confirmed by names,
+/// and by names alone where the shape says nothing ([`humanoid::analyse`]).
 pub fn canonical_names(skeleton: &Skeleton) -> Vec<Option<&'static str>> {
-    let names: Vec<&str> = skeleton.joints().iter().map(|j| j.name.as_str()).collect();
-    let convention = detect_convention(&names);
-    names
-        .iter()
-        .map(|n| canonical_name(convention, n))
-        .collect()
+    humanoid::analyse(skeleton).canonical()
 }
 
 /// Which source joint drives each target joint.

@@ -29,7 +29,7 @@ use crate::app::{
 
 /// A headless app with assets from `dir`, the scene and rig plugins (no renderer; bone ray
 /// casts see entities a renderer would mark visible).
-fn rig_app(dir: &Path) -> App {
+pub(super) fn rig_app(dir: &Path) -> App {
     let mut app = headless_with(
         dir,
         (
@@ -130,17 +130,17 @@ fn knee_scene(app: &mut App, proportions: Proportions, at: Transform) -> Entity 
     character
 }
 
-fn joint_entity(app: &App, character: Entity, name: &str) -> (usize, Entity) {
+pub(super) fn joint_entity(app: &App, character: Entity, name: &str) -> (usize, Entity) {
     let rig = app.world().get::<Rig>(character).unwrap();
     let j = rig.skeleton.find(name).unwrap();
     (j, rig.joints[j])
 }
 
-fn rotation_of(app: &App, entity: Entity) -> Quat {
+pub(super) fn rotation_of(app: &App, entity: Entity) -> Quat {
     app.world().get::<Transform>(entity).unwrap().rotation
 }
 
-fn play(app: &mut App, character: Entity, clip: &str) {
+pub(super) fn play(app: &mut App, character: Entity, clip: &str) {
     app.world_mut().write_message(PlayMotion {
         character,
         clip: clip.into(),
@@ -636,7 +636,12 @@ fn cesium_man_map() -> Vec<(String, String)> {
 }
 
 /// Lowest and highest model-space height of the named joints over `frames` updates.
-fn foot_heights(app: &mut App, character: Entity, names: &[&str], frames: usize) -> (f32, f32) {
+pub(super) fn foot_heights(
+    app: &mut App,
+    character: Entity,
+    names: &[&str],
+    frames: usize,
+) -> (f32, f32) {
     let (mut lo, mut hi) = (f32::MAX, f32::MIN);
     for _ in 0..frames {
         app.update();
