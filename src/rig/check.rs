@@ -8,7 +8,7 @@ use bevy::prelude::*;
 use super::character::Rig;
 use super::editor::{PoseEditor, SelectedJoint};
 use super::picking::{BoneProxy, ProxyMaterials};
-use super::plausibility::{Issue, LimitTable, PlausibilitySettings, Report, check_pose};
+use super::plausibility::{Issue, LimitTable, PlausibilitySettings, Report, check_pose_named};
 
 /// The limit table and physical settings of the check.
 #[derive(Resource, Debug, Clone, Reflect)]
@@ -82,7 +82,13 @@ pub fn check_poses(
             meters_per_unit: rig.meters_per_unit,
             ..config.settings
         };
-        let report = check_pose(&rig.skeleton, &pose, &config.table, &settings);
+        let report = check_pose_named(
+            &rig.skeleton,
+            &rig.canonical,
+            &pose,
+            &config.table,
+            &settings,
+        );
         commands.entity(entity).insert(PoseReport(report));
     }
 }

@@ -12,7 +12,6 @@ use glam::{Quat, Vec2, Vec3};
 
 use super::limits::{DE_LEVA_MALE, Segment};
 use super::plausibility::PlausibilitySettings;
-use super::retarget::canonical_names;
 use super::skeleton::{Pose, Skeleton};
 
 /// Seconds back to the previous and ahead to the next sample used (0 where none).
@@ -94,8 +93,13 @@ pub(super) const POINT_CONTACTS: [(&str, f32); 4] = [
 ];
 
 impl Body {
-    pub(super) fn new(skeleton: &Skeleton, settings: &PlausibilitySettings) -> Self {
-        let canonical = canonical_names(skeleton);
+    /// The body of `skeleton` whose joints have the canonical names `canonical`.
+    pub(super) fn new(
+        skeleton: &Skeleton,
+        canonical: &[Option<&'static str>],
+        settings: &PlausibilitySettings,
+    ) -> Self {
+        let canonical = canonical.to_vec();
         let find = |c: &str| canonical.iter().position(|&n| n == Some(c));
         let found: Vec<_> = DE_LEVA_MALE
             .iter()

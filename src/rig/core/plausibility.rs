@@ -39,6 +39,7 @@ use super::dynamics::{
 pub use super::limits::{
     DE_LEVA_MALE, HUMANOID_TABLE, JointRule, LimitTable, PlausibilityError, Segment,
 };
+use super::retarget::canonical_names;
 use super::skeleton::{Pose, PoseClip, Skeleton};
 
 /// Physical settings of a check.
@@ -197,7 +198,19 @@ pub fn check_pose(
     table: &LimitTable,
     settings: &PlausibilitySettings,
 ) -> Report {
-    let body = Body::new(skeleton, settings);
+    check_pose_named(skeleton, &canonical_names(skeleton), pose, table, settings)
+}
+
+/// [`check_pose`] with each joint's canonical name given (a [`Rig`](crate::rig::Rig) keeps
+/// them, so a per-frame check need not read the skeleton again).
+pub fn check_pose_named(
+    skeleton: &Skeleton,
+    canonical: &[Option<&'static str>],
+    pose: &Pose,
+    table: &LimitTable,
+    settings: &PlausibilitySettings,
+) -> Report {
+    let body = Body::new(skeleton, canonical, settings);
     let frame = Kinematics::of(skeleton, pose, settings.meters_per_unit);
     evaluate(
         skeleton,
@@ -216,7 +229,7 @@ pub fn check_clip(
     table: &LimitTable,
     settings: &PlausibilitySettings,
 ) -> Vec<Report> {
-    let body = Body::new(skeleton, settings);
+    let body = Body::new(skeleton, &canonical_names(skeleton), settings);
     let frames: Vec<Kinematics> = clip
         .poses
         .iter()

@@ -24,6 +24,8 @@ pub(super) struct Tree<'a> {
     pub skeleton: &'a Skeleton,
     pub at: Vec<Vec3>,
     pub children: Vec<Vec<usize>>,
+    /// Each joint's subtree (itself first).
+    subtrees: Vec<Vec<usize>>,
     /// Diagonal of the joints' bounding box.
     pub size: f32,
 }
@@ -46,23 +48,28 @@ impl<'a> Tree<'a> {
         } else {
             (hi - lo).length()
         };
+        // Children before parents in reverse evaluation order: each subtree is complete
+        // when appended to its parent's.
+        let mut subtrees: Vec<Vec<usize>> = (0..at.len()).map(|j| vec![j]).collect();
+        for &j in skeleton.evaluation_order().iter().rev() {
+            if let Some(p) = skeleton.parent(j) {
+                let below = std::mem::take(&mut subtrees[j]);
+                subtrees[p].extend_from_slice(&below);
+                subtrees[j] = below;
+            }
+        }
         Self {
             skeleton,
             at,
             children,
+            subtrees,
             size,
         }
     }
 
-    /// Joints of the subtree of `joint` (itself included).
-    pub fn subtree(&self, joint: usize) -> Vec<usize> {
-        let mut out = vec![joint];
-        let mut i = 0;
-        while i < out.len() {
-            out.extend(self.children[out[i]].iter().copied());
-            i += 1;
-        }
-        out
+    /// Joints of the subtree of `joint` (itself first).
+    pub fn subtree(&self, joint: usize) -> &[usize] {
+        &self.subtrees[joint]
     }
 
     /// The farthest any joint of `joint`'s subtree lies from `from`.
@@ -134,7 +141,7 @@ pub(super) struct Body {
 fn pairs(tree: &Tree) -> Vec<Pair> {
     let min_reach = tree.size / 6.0;
     let mut out = Vec::new();
-    for joint in 0..tree.at.len() {
+    for joint in (0..tree.at.len()).filter(|&j| tree.children[j].len() >= 2) {
         let from = tree.at[joint];
         let branches: Vec<(Vec<usize>, f32)> = tree.children[joint]
             .iter()
