@@ -70,9 +70,9 @@ pub mod prelude {
     #[cfg(feature = "panel")]
     pub use crate::panel::{PanelAppExt, PanelPlugin};
     pub use crate::rig::{
-        BlendMotions, BvhAssetLabel, BvhLoaderSettings, BvhMotion, GltfRig, MotionLibrary,
-        PlayMotion, PoseCommand, PoseEdited, PoseEditor, PoseReport, PrototypeCharacter, Rig,
-        RigPlugin,
+        BlendMotions, BoneMapReport, BvhAssetLabel, BvhLoaderSettings, BvhMotion, GltfRig,
+        MotionLibrary, MotionUnplayable, PlayMotion, PoseCommand, PoseEdited, PoseEditor,
+        PoseReport, PrototypeCharacter, Rig, RigPlugin,
     };
     pub use crate::roam::{
         Arrived, ClickToRoam, PathFound, PathNotFound, Roam, RoamDebugSettings, RoamGround,

@@ -19,7 +19,9 @@ use super::skeleton::{JointTransform, Pose, Skeleton};
 #[derive(Debug, Clone, Default, PartialEq, Eq, Reflect)]
 #[reflect(Default, Debug, Clone, PartialEq)]
 pub enum BoneMapSpec {
-    /// By canonical names (CMU, Mixamo and Biovision "Collar" conventions are detected).
+    /// By canonical names found from each skeleton's humanoid shape, names confirming
+    /// ([`humanoid::analyse`](super::humanoid::analyse)); skeletons that are not humanoid by
+    /// names (CMU, Mixamo and Biovision "Collar" conventions are detected).
     #[default]
     Auto,
     /// Explicit `(clip joint, rig joint)` name pairs, for rigs whose names follow none of them.

@@ -635,3 +635,48 @@ fn biovision_names_still_map_without_a_body() {
     );
     assert_eq!(h.joints[2].how, Some(MatchKind::Name));
 }
+
+/// A short spine (the arms on the joint above the hips), no neck, and a tail: what is there
+/// maps, the missing joints are reported.
+#[test]
+fn a_tailed_rig_without_neck_or_mid_spine_maps_what_it_has() {
+    let mut b = Build::default();
+    let hips = b.body("pelvis", None, p("Hips"), "Hips");
+    let chest = b.body("chest", Some(hips), p("Spine1"), "Spine1");
+    let head = b.body("head", Some(chest), p("Head"), "Head");
+    b.body("head_end", Some(head), p("Head_End"), "Head_End");
+    let mut tail = hips;
+    for k in 1..=4 {
+        let at = p("Hips") + Vec3::new(0.0, -0.04, -0.08) * H * k as f32;
+        tail = b.add(&format!("tail{k}"), Some(tail), at);
+    }
+    for (l, m) in sides() {
+        let s = |part: &str| format!("{part}_{l}");
+        let arm = b.body(&s("arm"), Some(chest), m(p("LeftArm")), canon(l, "Arm"));
+        let fore = b.body(
+            &s("elbow"),
+            Some(arm),
+            m(p("LeftForeArm")),
+            canon(l, "ForeArm"),
+        );
+        b.body(&s("wrist"), Some(fore), m(p("LeftHand")), canon(l, "Hand"));
+        let up = b.body(
+            &s("thigh"),
+            Some(hips),
+            m(p("LeftUpLeg")),
+            canon(l, "UpLeg"),
+        );
+        let leg = b.body(&s("knee"), Some(up), m(p("LeftLeg")), canon(l, "Leg"));
+        b.body(&s("ankle"), Some(leg), m(p("LeftFoot")), canon(l, "Foot"));
+    }
+    let h = analyse(&b.skeleton());
+    assert_eq!(h.structure, Ok(()));
+    for &(j, want) in &b.truth {
+        assert_eq!(h.joints[j].canonical, Some(want), "{}", b.rows[j].0);
+    }
+    assert_eq!(h.core_missing(), ["Spine", "Neck"]);
+    assert!(
+        h.joints[tail].canonical.is_none(),
+        "the tail stays unmapped"
+    );
+}
