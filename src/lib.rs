@@ -14,6 +14,7 @@
 //! | [`LodPlugin`](lod::LodPlugin) | III.F | improved QEM simplifier; `AutoLod` builds LOD chains off-frame and switches them by distance |
 //! | [`RoamPlugin`](roam::RoamPlugin) | III.G | hierarchical A* on a nav grid from the scene, `Roam` agents, gizmos, click-to-roam |
 //! | [`TilesPlugin`](tiles::TilesPlugin) | III.B | 3D Tiles 1.0 / 1.1 streamed with CesiumJS' tile selection (external and implicit tilesets, glTF and b3dm, REPLACE without holes, a byte budget, a floating origin); [`tiles::export`] writes any scene as 3D Tiles 1.1 |
+//! | [`FilmPlugin`](film::FilmPlugin) | Fig. 1 | camera paths (`.campath.ron` assets; TCB / Catmull-Rom, squad, constant speed), `FollowPath` cameras, `PathRecorder` |
 //! | [`TexturingPlugin`](texturing::TexturingPlugin) | III.C | B-spline lathe meshes, planar / box / projective UVs, the procedural landscape of Fig. 5 (trees, flowers, grass, terrain, a pond reflecting the sky) |
 //!
 //! Add them all with [`WalkthroughPlugins`], or one at a time. Without a plugin,
@@ -30,6 +31,7 @@
 //! Every concern is a folder: a pure algorithm kernel (plain Rust and glam, no Bevy types,
 //! testable on its own) and a thin Bevy adapter.
 
+pub mod film;
 pub mod gis;
 pub mod lod;
 pub mod mesh;
@@ -59,12 +61,14 @@ impl PluginGroup for WalkthroughPlugins {
             .add(texturing::TexturingPlugin)
             .add(walk::WalkPlugin)
             .add(tiles::TilesPlugin)
+            .add(film::FilmPlugin)
     }
 }
 
 /// The most used types.
 pub mod prelude {
     pub use crate::WalkthroughPlugins;
+    pub use crate::film::{CameraPathAsset, FilmPlugin, FollowPath, PathRecorder};
     pub use crate::gis::{BuildingInfo, City, GisPlugin, ShapefileLoaderSettings};
     pub use crate::lod::{AutoLod, LodGroup, LodPlugin, LodStats, LodView};
     #[cfg(feature = "panel")]

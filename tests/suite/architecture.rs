@@ -20,6 +20,7 @@ const KERNEL_DEPENDS: &[(&str, &[&str])] = &[
     ("rig", &["mesh"]),
     ("roam", &[]),
     ("walk", &[]),
+    ("film", &[]),
     ("tiles", &["mesh", "gis", "lod"]),
 ];
 

@@ -6,6 +6,7 @@
 mod app;
 mod architecture;
 mod corpus;
+mod film;
 mod gis;
 mod gis_city;
 mod gis_crs;

@@ -9,6 +9,9 @@ use std::time::Duration;
 use bevy::app::Plugins;
 use bevy::picking::DefaultPickingPlugins;
 use bevy::prelude::*;
+use bevy_walkthrough::film::{
+    Aim, CameraPath, CameraPathAsset, FollowPath, PathKey, PathRecorder, Timing,
+};
 use bevy_walkthrough::prelude::*;
 use bevy_walkthrough::texturing::TexturingSettings;
 
@@ -58,6 +61,13 @@ fn app_with<M>(plugins: impl Plugins<M>) -> App {
         Transform::from_xyz(0.0, 1.7, 6.0),
     ));
     world.spawn(Landscape::default());
+    // A camera path followed by an entity, and a recorder (idle) on another.
+    let path = world
+        .get_resource_mut::<Assets<CameraPathAsset>>()
+        .map(|mut paths| paths.add(CameraPathAsset(film_path())))
+        .unwrap_or_default();
+    world.spawn((Transform::default(), FollowPath::new(path)));
+    world.spawn((Transform::default(), PathRecorder::default()));
     world.spawn(bevy_walkthrough::tiles::Tileset::new(
         "tiles/rock/tileset.json",
     ));
@@ -74,6 +84,21 @@ fn run_frames(app: &mut App, frames: usize) {
     }
 }
 
+/// A two-key dolly.
+fn film_path() -> CameraPath {
+    let key = |time: f32, x: f32| PathKey {
+        time,
+        position: Vec3::new(x, 1.7, 8.0),
+        aim: Aim::LookAt {
+            target: Vec3::ZERO,
+            roll: 0.0,
+        },
+        fov_y: 0.8,
+        tcb: Default::default(),
+    };
+    CameraPath::new(vec![key(0.0, -2.0), key(4.0, 2.0)], Timing::Keys).expect("two keys")
+}
+
 /// The plugins of the crate by name, each built fresh.
 fn plugin(name: &str, app: &mut App) {
     match name {
@@ -85,6 +110,7 @@ fn plugin(name: &str, app: &mut App) {
         "texturing" => app.add_plugins(TexturingPlugin),
         "walk" => app.add_plugins(WalkPlugin),
         "tiles" => app.add_plugins(bevy_walkthrough::tiles::TilesPlugin),
+        "film" => app.add_plugins(bevy_walkthrough::film::FilmPlugin),
         #[cfg(feature = "panel")]
         "panel" => app.add_plugins(PanelPlugin),
         other => panic!("no plugin {other}"),
@@ -100,6 +126,7 @@ const PLUGINS: &[&str] = &[
     "texturing",
     "walk",
     "tiles",
+    "film",
     #[cfg(feature = "panel")]
     "panel",
 ];

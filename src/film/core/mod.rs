@@ -1,0 +1,6 @@
+//! The pure kernel of `film`: plain Rust and glam, no Bevy (the architecture test checks).
+
+pub mod path;
+
+#[cfg(test)]
+mod tests;

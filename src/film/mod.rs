@@ -1,0 +1,20 @@
+//! Film output (paper Fig. 1, "3D film and television animation"): camera paths the
+//! walkthrough can be shot along.
+//!
+//! Pure kernel ([`path`], std + glam): [`CameraPath`] (keys of position, look-at target or
+//! rotation, and field of view; Kochanek–Bartels / Catmull-Rom interpolation; squad for
+//! rotations; key timing or constant speed by arc length), saved and read as RON.
+//!
+//! Bevy adapter ([`FilmPlugin`]): the `.campath.ron` asset loader ([`CameraPathAsset`]),
+//! [`FollowPath`] (a camera driven along a path by virtual time) and [`PathRecorder`] (keys
+//! recorded from a camera, a key to start and stop, saved as RON).
+
+pub(crate) mod core;
+mod plugin;
+
+pub use self::core::path;
+pub use path::{Aim, CameraPath, CameraPose, PathError, PathKey, Tcb, Timing};
+pub use plugin::{
+    CameraPathAsset, CameraPathLoader, FilmPlugin, FilmSystems, FollowPath, PathRecorded,
+    PathRecorder,
+};

@@ -1,0 +1,271 @@
+//! The Bevy adapter of `film`: camera paths as assets, a camera following one, and a
+//! recorder making one from a camera's motion.
+
+use std::path::PathBuf;
+
+use bevy::asset::io::Reader;
+use bevy::asset::{AssetLoader, LoadContext};
+use bevy::prelude::*;
+use bevy::transform::TransformSystems;
+
+use super::path::{Aim, CameraPath, PathError, PathKey, Tcb, Timing};
+use crate::rig::RigSystems;
+use crate::scene::SceneSystems;
+use crate::tiles::TilesSystems;
+
+/// Camera paths, the camera following one, and the path recorder.
+///
+/// ```no_run
+/// use bevy::prelude::*;
+/// use bevy_walkthrough::film::{FilmPlugin, FollowPath};
+///
+/// fn shoot(mut commands: Commands, assets: Res<AssetServer>) {
+///     commands.spawn((Camera3d::default(), FollowPath::new(assets.load("paths/meadow.campath.ron"))));
+/// }
+/// App::new().add_plugins((DefaultPlugins, FilmPlugin)).add_systems(Startup, shoot).run();
+/// ```
+#[derive(Debug, Default, Clone, Copy)]
+pub struct FilmPlugin;
+
+/// The film systems, in `PostUpdate` after placement and the pose check, before the tiles
+/// camera is read and transforms propagate (a path overrides what steered the camera during
+/// `Update`).
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum FilmSystems {
+    /// [`FollowPath`] cameras are placed.
+    Follow,
+    /// [`PathRecorder`]s take keys.
+    Record,
+}
+
+impl Plugin for FilmPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_asset::<CameraPathAsset>()
+            .init_asset_loader::<CameraPathLoader>()
+            .add_message::<PathRecorded>()
+            .configure_sets(
+                PostUpdate,
+                (FilmSystems::Follow, FilmSystems::Record)
+                    .chain()
+                    .after(SceneSystems::Place)
+                    .after(RigSystems::Check)
+                    .before(TilesSystems::Load)
+                    .before(TransformSystems::Propagate),
+            )
+            .add_systems(PostUpdate, follow_paths.in_set(FilmSystems::Follow))
+            .add_systems(PostUpdate, record_paths.in_set(FilmSystems::Record))
+            .register_type::<FollowPath>()
+            .register_type::<PathRecorder>();
+    }
+}
+
+/// A [`CameraPath`] as an asset (files ending `.campath.ron`).
+#[derive(Asset, TypePath, Debug, Clone, PartialEq)]
+pub struct CameraPathAsset(pub CameraPath);
+
+/// Reads `.campath.ron` files: `(timing: Keys, keys: [(time: 0.0, position: (0, 1.7, 8), aim:
+/// LookAt(target: (0, 1, 0), roll: 0.0), fov_y: 0.8), …])`.
+#[derive(Debug, Default, Clone, Copy, TypePath)]
+pub struct CameraPathLoader;
+
+/// Why a camera path file did not load.
+#[derive(Debug, thiserror::Error)]
+pub enum CameraPathLoadError {
+    /// The bytes could not be read.
+    #[error("could not read the file: {0}")]
+    Io(#[from] std::io::Error),
+    /// Not a RON camera path, or keys that make no path.
+    #[error("not a camera path: {0}")]
+    Ron(#[from] ron::error::SpannedError),
+}
+
+impl AssetLoader for CameraPathLoader {
+    type Asset = CameraPathAsset;
+    type Settings = ();
+    type Error = CameraPathLoadError;
+
+    async fn load(
+        &self,
+        reader: &mut dyn Reader,
+        _settings: &(),
+        _load_context: &mut LoadContext<'_>,
+    ) -> Result<CameraPathAsset, CameraPathLoadError> {
+        let mut bytes = Vec::new();
+        reader.read_to_end(&mut bytes).await?;
+        Ok(CameraPathAsset(ron::de::from_bytes(&bytes)?))
+    }
+
+    fn extensions(&self) -> &[&str] {
+        &["campath.ron"]
+    }
+}
+
+/// Moves this camera along a path by virtual time (position, rotation and, for a perspective
+/// projection, the field of view).
+#[derive(Component, Debug, Clone, Reflect)]
+#[reflect(Component, Debug, Clone)]
+pub struct FollowPath {
+    /// The path.
+    pub path: Handle<CameraPathAsset>,
+    /// Seconds into the path.
+    pub time: f32,
+    /// Advance `time` by the virtual clock.
+    pub playing: bool,
+    /// Start again at the end.
+    pub looped: bool,
+}
+
+impl FollowPath {
+    /// Plays `path` from its start, once.
+    pub fn new(path: Handle<CameraPathAsset>) -> Self {
+        Self {
+            path,
+            time: 0.0,
+            playing: true,
+            looped: false,
+        }
+    }
+}
+
+/// Places every [`FollowPath`] camera.
+pub fn follow_paths(
+    time: Res<Time>,
+    paths: Res<Assets<CameraPathAsset>>,
+    mut cameras: Query<(&mut FollowPath, &mut Transform, Option<&mut Projection>)>,
+) {
+    for (mut follow, mut transform, projection) in &mut cameras {
+        let Some(CameraPathAsset(path)) = paths.get(&follow.path) else {
+            continue;
+        };
+        if follow.playing {
+            follow.time += time.delta_secs();
+            let d = path.duration();
+            if follow.looped && d > 0.0 {
+                follow.time = follow.time.rem_euclid(d);
+            }
+        }
+        let start = path.keys()[0].time;
+        let pose = path.sample(start + follow.time);
+        transform.translation = pose.position;
+        transform.rotation = pose.rotation;
+        if let Some(mut projection) = projection
+            && let Projection::Perspective(p) = projection.as_mut()
+        {
+            p.fov = pose.fov_y;
+        }
+    }
+}
+
+/// Records this camera's motion as a [`CameraPath`]: `toggle` starts and stops, a key is
+/// taken every `interval` seconds of virtual time (and at the stop), and at the stop the path
+/// is written to `file` (RON, when set) and announced as [`PathRecorded`].
+#[derive(Component, Debug, Clone, Reflect)]
+#[reflect(Component, Debug, Clone)]
+pub struct PathRecorder {
+    /// The key that starts and stops recording.
+    pub toggle: KeyCode,
+    /// Seconds between keys.
+    pub interval: f32,
+    /// Where to save the path (`.campath.ron`), if anywhere.
+    pub file: Option<PathBuf>,
+    /// Recording now.
+    pub recording: bool,
+    /// Keys so far.
+    #[reflect(ignore)]
+    pub keys: Vec<PathKey>,
+    /// Seconds since recording started.
+    pub elapsed: f32,
+}
+
+impl Default for PathRecorder {
+    fn default() -> Self {
+        Self {
+            toggle: KeyCode::F9,
+            interval: 0.5,
+            file: None,
+            recording: false,
+            keys: Vec::new(),
+            elapsed: 0.0,
+        }
+    }
+}
+
+/// A [`PathRecorder`] stopped: its path (or why the keys make none), and where it was saved.
+#[derive(Message, Debug, Clone)]
+pub struct PathRecorded {
+    /// The recording camera.
+    pub camera: Entity,
+    /// The path, or why the keys make none.
+    pub path: Result<CameraPath, PathError>,
+    /// The file written, or why writing failed (`None` when no file was asked for).
+    pub saved: Option<Result<PathBuf, String>>,
+}
+
+/// Starts, feeds and stops every [`PathRecorder`].
+pub fn record_paths(
+    time: Res<Time>,
+    keyboard: Option<Res<ButtonInput<KeyCode>>>,
+    mut recorders: Query<(
+        Entity,
+        &mut PathRecorder,
+        &GlobalTransform,
+        Option<&Projection>,
+    )>,
+    mut recorded: MessageWriter<PathRecorded>,
+) {
+    for (camera, mut rec, global, projection) in &mut recorders {
+        let pressed = keyboard
+            .as_ref()
+            .is_some_and(|k| k.just_pressed(rec.toggle));
+        let (_, rotation, position) = global.to_scale_rotation_translation();
+        let fov_y = match projection {
+            Some(Projection::Perspective(p)) => p.fov,
+            _ => PerspectiveProjection::default().fov,
+        };
+        let key = |time: f32| PathKey {
+            time,
+            position,
+            aim: Aim::Rotation(rotation),
+            fov_y,
+            tcb: Tcb::default(),
+        };
+        if !rec.recording {
+            if pressed {
+                rec.recording = true;
+                rec.elapsed = 0.0;
+                rec.keys = vec![key(0.0)];
+            }
+            continue;
+        }
+        rec.elapsed += time.delta_secs();
+        let last = rec.keys.last().map_or(f32::MIN, |k| k.time);
+        // Keys on multiples of the interval (not drifting with the frame times).
+        let due = rec.interval.max(1e-3) * rec.keys.len() as f32;
+        if pressed || rec.elapsed + 1e-4 >= due {
+            let t = rec.elapsed.max(last + 1e-3);
+            rec.keys.push(key(t));
+        }
+        if pressed {
+            rec.recording = false;
+            let path = CameraPath::new(std::mem::take(&mut rec.keys), Timing::Keys);
+            let saved = rec.file.clone().map(|file| save(&path, file));
+            if let Some(Err(e)) = &saved {
+                warn!("PathRecorder on {camera}: {e}");
+            }
+            recorded.write(PathRecorded {
+                camera,
+                path,
+                saved,
+            });
+        }
+    }
+}
+
+/// Writes `path` as RON to `file`.
+fn save(path: &Result<CameraPath, PathError>, file: PathBuf) -> Result<PathBuf, String> {
+    let path = path.as_ref().map_err(ToString::to_string)?;
+    let text = ron::ser::to_string_pretty(path, ron::ser::PrettyConfig::default())
+        .map_err(|e| e.to_string())?;
+    std::fs::write(&file, text).map_err(|e| format!("{}: {e}", file.display()))?;
+    Ok(file)
+}

@@ -1,0 +1,206 @@
+//! The film adapter in a headless app: a camera follows a `.campath.ron` path loaded through
+//! the AssetServer, a recorder turns a camera's motion into a path file that loads back, and
+//! a bad file fails to load saying why.
+
+use std::time::Duration;
+
+use bevy::input::ButtonState;
+use bevy::input::keyboard::{Key, KeyboardInput, NativeKey};
+use bevy::prelude::*;
+use bevy::time::TimeUpdateStrategy;
+use bevy_walkthrough::film::{
+    Aim, CameraPath, CameraPathAsset, FilmPlugin, FollowPath, PathKey, PathRecorded, PathRecorder,
+    Timing,
+};
+
+use crate::app::{headless_with, run_until, temp_dir};
+
+fn film_app(dir: &std::path::Path) -> App {
+    let mut app = headless_with(dir, FilmPlugin);
+    app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
+        100,
+    )));
+    app
+}
+
+fn sweep() -> CameraPath {
+    let key = |time: f32, x: f32, fov: f32| PathKey {
+        time,
+        position: Vec3::new(x, 1.7, 6.0),
+        aim: Aim::LookAt {
+            target: Vec3::new(0.0, 1.0, 0.0),
+            roll: 0.0,
+        },
+        fov_y: fov,
+        tcb: Default::default(),
+    };
+    CameraPath::new(
+        vec![key(0.0, -4.0, 0.7), key(2.0, 0.0, 0.9), key(4.0, 4.0, 0.7)],
+        Timing::Keys,
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_camera_follows_a_path_file_by_virtual_time() {
+    let dir = temp_dir("film_follow");
+    let path = sweep();
+    let text = ron::ser::to_string_pretty(&path, Default::default()).unwrap();
+    std::fs::write(dir.join("sweep.campath.ron"), text).unwrap();
+    let mut app = film_app(&dir);
+    let handle = app
+        .world()
+        .resource::<AssetServer>()
+        .load("sweep.campath.ron");
+    let camera = app
+        .world_mut()
+        .spawn((
+            Camera3d::default(),
+            Projection::default(),
+            FollowPath::new(handle.clone()),
+        ))
+        .id();
+    run_until(&mut app, 2000, |w| {
+        w.resource::<Assets<CameraPathAsset>>()
+            .get(&handle)
+            .is_some()
+    });
+    let loaded = app
+        .world()
+        .resource::<Assets<CameraPathAsset>>()
+        .get(&handle)
+        .unwrap()
+        .0
+        .clone();
+    assert_eq!(loaded, path);
+    app.world_mut().get_mut::<FollowPath>(camera).unwrap().time = 0.0;
+    for _ in 0..20 {
+        app.update();
+        let t = app.world().get::<FollowPath>(camera).unwrap().time;
+        let want = path.sample(t);
+        let transform = app.world().get::<Transform>(camera).unwrap();
+        assert!(
+            transform.translation.distance(want.position) < 1e-5,
+            "at {t} s"
+        );
+        let forward = |q: Quat| q * Vec3::NEG_Z;
+        assert!(forward(transform.rotation).distance(forward(want.rotation)) < 1e-5);
+        let Projection::Perspective(p) = app.world().get::<Projection>(camera).unwrap() else {
+            panic!("perspective");
+        };
+        assert!((p.fov - want.fov_y).abs() < 1e-6);
+    }
+    // 20 frames of 0.1 s: the middle key, exactly.
+    let t = app.world().get::<FollowPath>(camera).unwrap().time;
+    assert!((t - 2.0).abs() < 1e-4, "{t}");
+    let at = app.world().get::<Transform>(camera).unwrap().translation;
+    assert!(at.distance(Vec3::new(0.0, 1.7, 6.0)) < 1e-4, "{at}");
+}
+
+fn key(app: &mut App, code: KeyCode, state: ButtonState) {
+    app.world_mut().write_message(KeyboardInput {
+        key_code: code,
+        logical_key: Key::Unidentified(NativeKey::Unidentified),
+        state,
+        text: None,
+        repeat: false,
+        window: Entity::PLACEHOLDER,
+    });
+}
+
+#[derive(Resource, Default)]
+struct Recorded(Vec<PathRecorded>);
+
+#[test]
+fn a_recorded_camera_motion_saves_a_path_that_loads_back() {
+    let dir = temp_dir("film_record");
+    let mut app = film_app(&dir);
+    app.init_resource::<Recorded>().add_systems(
+        Last,
+        |mut seen: MessageReader<PathRecorded>, mut out: ResMut<Recorded>| {
+            out.0.extend(seen.read().cloned());
+        },
+    );
+    let file = dir.join("take1.campath.ron");
+    let camera = app
+        .world_mut()
+        .spawn((
+            Camera3d::default(),
+            Projection::default(),
+            Transform::from_xyz(0.0, 2.0, 10.0),
+            PathRecorder {
+                interval: 0.5,
+                file: Some(file.clone()),
+                ..default()
+            },
+        ))
+        .id();
+    app.update();
+    key(&mut app, KeyCode::F9, ButtonState::Pressed);
+    app.update();
+    key(&mut app, KeyCode::F9, ButtonState::Released);
+    // 3 s of dolly and pan, 0.1 s a frame.
+    for f in 1..=30 {
+        let mut t = app.world_mut().get_mut::<Transform>(camera).unwrap();
+        t.translation.x = 0.2 * f as f32;
+        t.rotation = Quat::from_rotation_y(0.02 * f as f32);
+        app.update();
+    }
+    key(&mut app, KeyCode::F9, ButtonState::Pressed);
+    app.update();
+    let recorded = &app.world().resource::<Recorded>().0;
+    assert_eq!(recorded.len(), 1);
+    let path = recorded[0].path.clone().unwrap();
+    assert_eq!(recorded[0].saved, Some(Ok(file.clone())));
+    assert_eq!(path.keys().len(), 8, "a key each 0.5 s, and at the stop");
+    let end = path.sample(path.duration());
+    assert!(
+        end.position.distance(Vec3::new(6.0, 2.0, 10.0)) < 1e-4,
+        "{}",
+        end.position
+    );
+    // The file loads back as the same path.
+    let handle = app
+        .world()
+        .resource::<AssetServer>()
+        .load::<CameraPathAsset>("take1.campath.ron");
+    run_until(&mut app, 2000, |w| {
+        w.resource::<Assets<CameraPathAsset>>()
+            .get(&handle)
+            .is_some()
+    });
+    let loaded = &app
+        .world()
+        .resource::<Assets<CameraPathAsset>>()
+        .get(&handle)
+        .unwrap()
+        .0;
+    assert_eq!(loaded, &path);
+}
+
+#[test]
+fn a_bad_path_file_fails_to_load_saying_why() {
+    let dir = temp_dir("film_bad");
+    std::fs::write(
+        dir.join("bad.campath.ron"),
+        "(keys: [(time: 1.0, position: (0, 0, 0), aim: LookAt(target: (0, 0, -1), roll: 0), fov_y: 0.8), \
+         (time: 0.5, position: (1, 0, 0), aim: LookAt(target: (0, 0, -1), roll: 0), fov_y: 0.8)])",
+    )
+    .unwrap();
+    let mut app = film_app(&dir);
+    let handle = app
+        .world()
+        .resource::<AssetServer>()
+        .load::<CameraPathAsset>("bad.campath.ron");
+    let mut why = String::new();
+    run_until(&mut app, 2000, |w| {
+        match w.resource::<AssetServer>().load_state(&handle) {
+            bevy::asset::LoadState::Failed(e) => {
+                why = e.to_string();
+                true
+            }
+            _ => false,
+        }
+    });
+    assert!(why.contains("does not come after"), "{why}");
+}
