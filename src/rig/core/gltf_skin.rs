@@ -40,7 +40,12 @@ pub fn skeleton(document: &gltf::Document) -> Result<Skeleton, String> {
         let mut space = Mat4::IDENTITY;
         let mut cur = parent_of[n];
         let mut parent = None;
+        let mut steps = 0;
         while let Some(p) = cur {
+            steps += 1;
+            if steps > nodes.len() {
+                return Err(format!("node {n}'s ancestors form a cycle"));
+            }
             if let Some(k) = joints.iter().position(|&j| j == p) {
                 parent = Some(k);
                 break;

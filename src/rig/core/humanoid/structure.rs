@@ -3,7 +3,8 @@
 //! Steps (all on the rest pose, in model space):
 //! 1. **Mirrored pairs**: at every joint, pairs of child branches whose main chains (each step
 //!    to the child reaching farthest) have the same distances from the joint, joint by joint,
-//!    within 15 %, at least two joints long and reaching at least a sixth of the skeleton.
+//!    within 15 %, at least two joints long and reaching at least a sixth of the skeleton
+//!    (the four most symmetric per joint, the 32 farthest reaching in all).
 //! 2. **Hips and chest**: a pair at joint `H` (legs) and a pair at a descendant `C` (arms) on
 //!    a third branch of `H`. Up is `H → C`; the body must stand: up within 45° of model +Y
 //!    and the legs reaching down (from their first joint to their far end, over 135° from
@@ -24,8 +25,6 @@ pub(super) struct Tree<'a> {
     pub skeleton: &'a Skeleton,
     pub at: Vec<Vec3>,
     pub children: Vec<Vec<usize>>,
-    /// Each joint's subtree (itself first).
-    subtrees: Vec<Vec<usize>>,
     /// Diagonal of the joints' bounding box.
     pub size: f32,
 }
@@ -48,28 +47,23 @@ impl<'a> Tree<'a> {
         } else {
             (hi - lo).length()
         };
-        // Children before parents in reverse evaluation order: each subtree is complete
-        // when appended to its parent's.
-        let mut subtrees: Vec<Vec<usize>> = (0..at.len()).map(|j| vec![j]).collect();
-        for &j in skeleton.evaluation_order().iter().rev() {
-            if let Some(p) = skeleton.parent(j) {
-                let below = std::mem::take(&mut subtrees[j]);
-                subtrees[p].extend_from_slice(&below);
-                subtrees[j] = below;
-            }
-        }
         Self {
             skeleton,
             at,
             children,
-            subtrees,
             size,
         }
     }
 
     /// Joints of the subtree of `joint` (itself first).
-    pub fn subtree(&self, joint: usize) -> &[usize] {
-        &self.subtrees[joint]
+    pub fn subtree(&self, joint: usize) -> Vec<usize> {
+        let mut out = vec![joint];
+        let mut i = 0;
+        while i < out.len() {
+            out.extend(self.children[out[i]].iter().copied());
+            i += 1;
+        }
+        out
     }
 
     /// The farthest any joint of `joint`'s subtree lies from `from`.
@@ -137,7 +131,16 @@ pub(super) struct Body {
     pub symmetry: f32,
 }
 
-/// Every mirrored pair of branches, at every joint.
+/// Mirrored pairs kept per joint (the most symmetric), and in all (the farthest reaching):
+/// limbs are the longest mirrored branches, and the bound keeps hair, fingers and generated
+/// trees from making the search quadratic in them.
+const PAIRS_PER_JOINT: usize = 4;
+const PAIRS: usize = 32;
+
+/// Skeletons with more joints are not searched for a body (a humanoid rig has hundreds).
+pub(super) const MAX_JOINTS: usize = 4096;
+
+/// The mirrored pairs of branches (see [`PAIRS`]).
 fn pairs(tree: &Tree) -> Vec<Pair> {
     let min_reach = tree.size / 6.0;
     let mut out = Vec::new();
@@ -148,12 +151,13 @@ fn pairs(tree: &Tree) -> Vec<Pair> {
             .map(|&c| (tree.main_chain(c, from), tree.reach(c, from)))
             .filter(|(chain, reach)| chain.len() >= 2 && *reach >= min_reach)
             .collect();
+        let mut here = Vec::new();
         for a in 0..branches.len() {
             for b in a + 1..branches.len() {
                 let (ca, ra) = &branches[a];
                 let (cb, rb) = &branches[b];
                 if let Some(symmetry) = mirrored(tree, from, ca, cb) {
-                    out.push(Pair {
+                    here.push(Pair {
                         joint,
                         chains: [ca.clone(), cb.clone()],
                         symmetry,
@@ -162,7 +166,12 @@ fn pairs(tree: &Tree) -> Vec<Pair> {
                 }
             }
         }
+        here.sort_by(|a, b| b.symmetry.total_cmp(&a.symmetry));
+        here.truncate(PAIRS_PER_JOINT);
+        out.extend(here);
     }
+    out.sort_by(|a, b| b.reach.total_cmp(&a.reach));
+    out.truncate(PAIRS);
     out
 }
 
@@ -185,6 +194,9 @@ pub enum NotHumanoid {
     /// Too few joints (under 5) or all in one place.
     #[error("{0} joints, too few or all in one place: no body to read")]
     Degenerate(usize),
+    /// More joints than a humanoid rig has ([`MAX_JOINTS`]).
+    #[error("{0} joints, more than the {MAX_JOINTS} searched for a body")]
+    TooMany(usize),
     /// No mirrored limbs at all.
     #[error("no pair of mirrored limb chains (legs or arms) among {0} joints")]
     NoLimbs(usize),
@@ -212,6 +224,9 @@ pub enum NotHumanoid {
 /// Finds the humanoid body in `tree`.
 pub(super) fn find(tree: &Tree) -> Result<Body, NotHumanoid> {
     let n = tree.at.len();
+    if n > MAX_JOINTS {
+        return Err(NotHumanoid::TooMany(n));
+    }
     if n < 5 || tree.size <= f32::EPSILON {
         return Err(NotHumanoid::Degenerate(n));
     }

@@ -680,3 +680,66 @@ fn a_tailed_rig_without_neck_or_mid_spine_maps_what_it_has() {
         "the tail stays unmapped"
     );
 }
+
+/// Random trees (a seeded generator: any parent before the child, random offsets, repeated
+/// points, NaN-free) never panic, and oversized skeletons are refused before any search.
+#[test]
+fn arbitrary_skeletons_never_panic_and_huge_ones_are_refused() {
+    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed
+    };
+    for case in 0..200 {
+        let n = 1 + (next() % 300) as usize;
+        let joints = (0..n)
+            .map(|i| {
+                let parent = (i > 0).then(|| (next() % i as u64) as usize);
+                let mut r = |k: u64| ((next() >> k) % 2001) as f32 / 1000.0 - 1.0;
+                let offset = if case % 5 == 0 {
+                    Vec3::ZERO
+                } else {
+                    Vec3::new(r(1), r(2), r(3))
+                };
+                Joint::new(
+                    format!("j{i}"),
+                    parent,
+                    JointTransform::from_translation(offset),
+                )
+            })
+            .collect();
+        let s = Skeleton::new(joints).unwrap();
+        let h = analyse(&s);
+        assert_eq!(h.joints.len(), n);
+        assert!(h.joints.iter().all(|j| (0.0..=1.0).contains(&j.confidence)));
+    }
+    // A complete binary tree of 4095 joints: every joint a mirrored pair.
+    let joints = (0..4095usize)
+        .map(|i| {
+            let parent = i.checked_sub(1).map(|p| p / 2);
+            let side = if i % 2 == 1 { -1.0 } else { 1.0 };
+            Joint::new(
+                "n",
+                parent,
+                JointTransform::from_translation(Vec3::new(side * 0.3, -0.5, 0.0)),
+            )
+        })
+        .collect();
+    let tree = analyse(&Skeleton::new(joints).unwrap());
+    assert_eq!(tree.joints.len(), 4095);
+    let chain = (0..MAX + 1)
+        .map(|i| {
+            Joint::new(
+                "c",
+                i.checked_sub(1),
+                JointTransform::from_translation(Vec3::Y),
+            )
+        })
+        .collect();
+    let long = analyse(&Skeleton::new(chain).unwrap());
+    assert_eq!(long.structure, Err(NotHumanoid::TooMany(MAX + 1)));
+}
+
+const MAX: usize = super::structure::MAX_JOINTS;
