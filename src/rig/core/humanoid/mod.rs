@@ -174,9 +174,11 @@ pub fn analyse(skeleton: &Skeleton) -> Humanoid {
         }
         Err(e) => (Err(e), glam::Vec3::Z),
     };
+    let mut used: std::collections::HashSet<&str> =
+        joints.iter().filter_map(|r| r.canonical).collect();
     for (j, table) in tables.iter().enumerate() {
         let Some(c) = table else { continue };
-        if joints[j].canonical.is_none() && joints.iter().all(|r| r.canonical != Some(c)) {
+        if joints[j].canonical.is_none() && used.insert(c) {
             joints[j] = JointReading {
                 canonical: Some(c),
                 how: Some(MatchKind::Name),

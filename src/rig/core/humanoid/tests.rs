@@ -743,3 +743,24 @@ fn arbitrary_skeletons_never_panic_and_huge_ones_are_refused() {
 }
 
 const MAX: usize = super::structure::MAX_JOINTS;
+
+#[test]
+fn a_hundred_thousand_named_joints_are_read_by_name_without_a_search() {
+    let joints = (0..100_000usize)
+        .map(|i| {
+            let name = if i % 2 == 0 { "LeftArm" } else { "Hips" };
+            Joint::new(
+                name,
+                i.checked_sub(1),
+                JointTransform::from_translation(Vec3::Y),
+            )
+        })
+        .collect();
+    let h = analyse(&Skeleton::new(joints).unwrap());
+    assert_eq!(h.structure, Err(NotHumanoid::TooMany(100_000)));
+    assert_eq!(
+        (h.find("LeftArm"), h.find("Hips")),
+        (Some(0), Some(1)),
+        "first of each name"
+    );
+}
