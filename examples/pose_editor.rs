@@ -6,6 +6,7 @@
 //! cargo run --release --example pose_editor
 //! cargo run --release --example pose_editor -- --bvh ../shared/corpus/bvh/01_01.bvh
 //! cargo run --release --example pose_editor -- --rig ../shared/corpus/gltf/CesiumMan.glb
+//! cargo run --release --example pose_editor -- --stereo
 //! cargo run --release --example pose_editor -- --demo --screenshot out.png [--frames N]
 //! cargo run --release --example pose_editor -- --input-report DIR
 //! ```
@@ -13,13 +14,14 @@
 //! Mouse: hover a limb to light it, left-drag it to turn its joint (the animation pauses and
 //! stays paused), right-drag to orbit, wheel to zoom, WASD to pan (the walkthrough camera in
 //! its orbit view; Tab walks instead). Keys (the panel's): Space pauses /
-//! resumes, Ctrl+Z / Ctrl+Y undo / redo. `--demo` scripts a drag of the left forearm through
+//! resumes, Ctrl+Z / Ctrl+Y undo / redo, F3 side-by-side stereo 3D. `--demo` scripts a drag of the left forearm through
 //! window events (cursor and button messages into Bevy's input) and prints what it did as
 //! JSON; `--screenshot` saves the window after `--frames` frames (default 200) and exits;
 //! `--input-report DIR` prints what the real-input check of `.ci/run` needs (see
 //! `support/input_report.rs`). `--rig FILE.glb` puts your own glTF character in place of the
 //! prototype (`GltfRig::default()`): the clips are mapped onto it by its humanoid shape, and
-//! the panel's "Joint map" shows how (or why it cannot play them).
+//! the panel's "Joint map" shows how (or why it cannot play them). `--stereo` starts in the
+//! side-by-side stereo view (F3 switches it).
 //!
 //! The clip shipped in `assets/mocap/` is the first 8 s of CMU subject 01 trial 01 at 30 fps
 //! (see `assets/README.md`); a procedural "wave" clip is generated in code as a second clip
@@ -35,6 +37,7 @@ use bevy::prelude::*;
 use bevy::render::view::screenshot::{Screenshot, save_to_disk};
 use bevy::window::{CursorMoved, PrimaryWindow, WindowEvent};
 use bevy::world_serialization::WorldAssetRoot;
+use bevy_walkthrough::film::{FilmPlugin, StereoRig};
 use bevy_walkthrough::panel::PanelPlugin;
 use bevy_walkthrough::prelude::*;
 use bevy_walkthrough::rig::bvh;
@@ -54,6 +57,7 @@ const SHIPPED: &str = "mocap/cmu_01_01_jumps.bvh";
 struct Args {
     bvh: Option<PathBuf>,
     rig: Option<PathBuf>,
+    stereo: bool,
     screenshot: Option<PathBuf>,
     frames: u32,
     demo: bool,
@@ -70,13 +74,14 @@ fn parse_args() -> Args {
         match a.as_str() {
             "--bvh" => args.bvh = it.next().map(PathBuf::from),
             "--rig" => args.rig = it.next().map(PathBuf::from),
+            "--stereo" => args.stereo = true,
             "--screenshot" => args.screenshot = it.next().map(PathBuf::from),
             "--frames" => args.frames = it.next().and_then(|n| n.parse().ok()).unwrap_or(200),
             "--demo" => args.demo = true,
             "--input-report" => args.input_report = it.next().map(PathBuf::from),
             _ => {
                 eprintln!(
-                    "usage: pose_editor [--bvh FILE] [--rig FILE.glb] [--demo] [--screenshot FILE.png [--frames N]] [--input-report DIR]"
+                    "usage: pose_editor [--bvh FILE] [--rig FILE.glb] [--stereo] [--demo] [--screenshot FILE.png [--frames N]] [--input-report DIR]"
                 );
                 std::process::exit(2);
             }
@@ -108,6 +113,7 @@ fn main() {
         }),
         RigPlugin::default(),
         WalkPlugin,
+        FilmPlugin,
         PanelPlugin,
     ))
     .insert_resource(args)
@@ -178,6 +184,12 @@ fn setup(
     commands.spawn((
         Camera3d::default(),
         MainCamera,
+        // F3: side-by-side stereo 3D, the character on the zero-disparity plane.
+        StereoRig {
+            convergence: 4.2,
+            enabled: args.stereo,
+            ..default()
+        },
         WalkCamera {
             view: View::Orbit,
             orbit,

@@ -14,7 +14,7 @@
 //! | [`LodPlugin`](lod::LodPlugin) | III.F | improved QEM simplifier; `AutoLod` builds LOD chains off-frame and switches them by distance |
 //! | [`RoamPlugin`](roam::RoamPlugin) | III.G | hierarchical A* on a nav grid from the scene, `Roam` agents, gizmos, click-to-roam |
 //! | [`TilesPlugin`](tiles::TilesPlugin) | III.B | 3D Tiles 1.0 / 1.1 streamed with CesiumJS' tile selection (external and implicit tilesets, glTF and b3dm, REPLACE without holes, a byte budget, a floating origin); [`tiles::export`] writes any scene as 3D Tiles 1.1 |
-//! | [`FilmPlugin`](film::FilmPlugin) | Fig. 1 | camera paths (`.campath.ron` assets; TCB / Catmull-Rom, squad, constant speed), `FollowPath` cameras, `PathRecorder` |
+//! | [`FilmPlugin`](film::FilmPlugin) | Fig. 1 | camera paths (`.campath.ron` assets; TCB / Catmull-Rom, squad, constant speed), `FollowPath` cameras, `PathRecorder`, `StereoRig` (off-axis stereo 3D) |
 //! | [`TexturingPlugin`](texturing::TexturingPlugin) | III.C | B-spline lathe meshes, planar / box / projective UVs, the procedural landscape of Fig. 5 (trees, flowers, grass, terrain, a pond reflecting the sky) |
 //!
 //! Add them all with [`WalkthroughPlugins`], or one at a time. Without a plugin,
@@ -68,7 +68,7 @@ impl PluginGroup for WalkthroughPlugins {
 /// The most used types.
 pub mod prelude {
     pub use crate::WalkthroughPlugins;
-    pub use crate::film::{CameraPathAsset, FilmPlugin, FollowPath, PathRecorder};
+    pub use crate::film::{CameraPathAsset, FilmPlugin, FollowPath, PathRecorder, StereoRig};
     pub use crate::gis::{BuildingInfo, City, GisPlugin, ShapefileLoaderSettings};
     pub use crate::lod::{AutoLod, LodGroup, LodPlugin, LodStats, LodView};
     #[cfg(feature = "panel")]

@@ -3,18 +3,22 @@
 //!
 //! Pure kernel ([`path`], std + glam): [`CameraPath`] (keys of position, look-at target or
 //! rotation, and field of view; Kochanek–Bartels / Catmull-Rom interpolation; squad for
-//! rotations; key timing or constant speed by arc length), saved and read as RON.
+//! rotations; key timing or constant speed by arc length), saved and read as RON; [`stereo`]
+//! (off-axis stereo pairs and their disparity).
 //!
 //! Bevy adapter ([`FilmPlugin`]): the `.campath.ron` asset loader ([`CameraPathAsset`]),
 //! [`FollowPath`] (a camera driven along a path by virtual time) and [`PathRecorder`] (keys
-//! recorded from a camera, a key to start and stop, saved as RON).
+//! recorded from a camera, a key to start and stop, saved as RON), [`StereoRig`] (live stereo
+//! 3D: two off-axis eye cameras side by side, [`stereo`] the geometry; F3 switches it).
 
 pub(crate) mod core;
 mod plugin;
+pub mod stereo_rig;
 
-pub use self::core::path;
+pub use self::core::{path, stereo};
 pub use path::{Aim, CameraPath, CameraPose, PathError, PathKey, Tcb, Timing};
 pub use plugin::{
     CameraPathAsset, CameraPathLoader, FilmPlugin, FilmSystems, FollowPath, PathRecorded,
     PathRecorder,
 };
+pub use stereo_rig::{OffAxisProjection, StereoEye, StereoRig};

@@ -9,6 +9,7 @@ use bevy::prelude::*;
 use bevy::transform::TransformSystems;
 
 use super::path::{Aim, CameraPath, PathError, PathKey, Tcb, Timing};
+use super::stereo_rig::{StereoEye, StereoRig, toggle_stereo, update_stereo_rigs};
 use crate::rig::RigSystems;
 use crate::scene::SceneSystems;
 use crate::tiles::TilesSystems;
@@ -36,6 +37,9 @@ pub enum FilmSystems {
     Follow,
     /// [`PathRecorder`]s take keys.
     Record,
+    /// [`StereoRig`](super::StereoRig)s switch and place their eye cameras (after
+    /// `Follow` set the rig camera's field of view).
+    Stereo,
 }
 
 impl Plugin for FilmPlugin {
@@ -45,17 +49,33 @@ impl Plugin for FilmPlugin {
             .add_message::<PathRecorded>()
             .configure_sets(
                 PostUpdate,
-                (FilmSystems::Follow, FilmSystems::Record)
+                (
+                    FilmSystems::Follow,
+                    FilmSystems::Record,
+                    FilmSystems::Stereo,
+                )
                     .chain()
                     .after(SceneSystems::Place)
                     .after(RigSystems::Check)
                     .before(TilesSystems::Load)
                     .before(TransformSystems::Propagate),
             )
+            .configure_sets(
+                PostUpdate,
+                FilmSystems::Stereo.before(bevy::camera::CameraUpdateSystems),
+            )
+            .add_systems(
+                PostUpdate,
+                (toggle_stereo, update_stereo_rigs)
+                    .chain()
+                    .in_set(FilmSystems::Stereo),
+            )
             .add_systems(PostUpdate, follow_paths.in_set(FilmSystems::Follow))
             .add_systems(PostUpdate, record_paths.in_set(FilmSystems::Record))
             .register_type::<FollowPath>()
-            .register_type::<PathRecorder>();
+            .register_type::<PathRecorder>()
+            .register_type::<StereoRig>()
+            .register_type::<StereoEye>();
     }
 }
 

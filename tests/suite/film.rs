@@ -204,3 +204,81 @@ fn a_bad_path_file_fails_to_load_saying_why() {
     });
     assert!(why.contains("does not come after"), "{why}");
 }
+
+#[test]
+fn f3_switches_a_stereo_rig_between_its_camera_and_two_off_axis_eyes() {
+    use bevy_walkthrough::film::stereo::{Eye, Stereo};
+    use bevy_walkthrough::film::{OffAxisProjection, StereoEye, StereoRig};
+    let dir = temp_dir("film_stereo");
+    let mut app = film_app(&dir);
+    let rig = app
+        .world_mut()
+        .spawn((
+            Camera3d::default(),
+            Projection::default(),
+            StereoRig {
+                interocular: 0.1,
+                convergence: 3.0,
+                ..default()
+            },
+        ))
+        .id();
+    app.update();
+    let eyes = |app: &mut App| {
+        let mut q = app
+            .world_mut()
+            .query::<(&StereoEye, &Camera, &Projection, &Transform, &ChildOf)>();
+        let mut out: Vec<_> = q
+            .iter(app.world())
+            .map(|(e, c, p, t, parent)| {
+                let Projection::Custom(custom) = p else {
+                    panic!("custom projection")
+                };
+                let off = *custom.get::<OffAxisProjection>().expect("off-axis");
+                (e.right, c.is_active, off, t.translation, parent.parent())
+            })
+            .collect();
+        out.sort_by_key(|e| e.0);
+        out
+    };
+    let off = eyes(&mut app);
+    assert_eq!(off.len(), 2);
+    assert!(
+        off.iter().all(|e| !e.1 && e.4 == rig),
+        "eyes idle, children of the rig"
+    );
+    assert!(app.world().get::<Camera>(rig).unwrap().is_active);
+    key(&mut app, KeyCode::F3, ButtonState::Pressed);
+    app.update();
+    key(&mut app, KeyCode::F3, ButtonState::Released);
+    app.update();
+    let on = eyes(&mut app);
+    assert!(on.iter().all(|e| e.1), "both eyes render");
+    assert!(
+        !app.world().get::<Camera>(rig).unwrap().is_active,
+        "the rig camera does not"
+    );
+    for (right, _, projection, at, _) in &on {
+        let eye = if *right { Eye::Right } else { Eye::Left };
+        assert_eq!(projection.eye, eye);
+        assert!(
+            (at.x - if *right { 0.05 } else { -0.05 }).abs() < 1e-6,
+            "{at}"
+        );
+        let Projection::Perspective(p) = PerspectiveProjection::default().into() else {
+            unreachable!()
+        };
+        let want = Stereo {
+            interocular: 0.1,
+            convergence: 3.0,
+            fov_y: p.fov,
+            aspect: projection.stereo.aspect,
+            near: p.near,
+        };
+        assert_eq!(projection.stereo, want);
+    }
+    key(&mut app, KeyCode::F3, ButtonState::Pressed);
+    app.update();
+    assert!(eyes(&mut app).iter().all(|e| !e.1), "switched back");
+    assert!(app.world().get::<Camera>(rig).unwrap().is_active);
+}

@@ -1,6 +1,7 @@
 //! The pure kernel of `film`: plain Rust and glam, no Bevy (the architecture test checks).
 
 pub mod path;
+pub mod stereo;
 
 #[cfg(test)]
 mod tests;

@@ -189,3 +189,83 @@ fn a_single_key_is_a_still_camera() {
     assert_eq!((path.duration(), path.length()), (0.0, 0.0));
     assert!(path.sample(5.0).position.distance(Vec3::ONE) < 1e-6);
 }
+
+mod stereo {
+    use glam::{Mat4, Vec3};
+
+    use super::super::stereo::{Eye, Stereo};
+
+    const W: f32 = 1280.0;
+
+    /// Where a rig-space point lands in an eye's image, in pixels from the left edge.
+    fn pixel_x(s: &Stereo, eye: Eye, p: Vec3) -> f32 {
+        let view = Mat4::from_translation(-s.eye_offset(eye));
+        let ndc = s.projection(eye).project_point3(view.transform_point3(p));
+        (ndc.x + 1.0) / 2.0 * W
+    }
+
+    #[test]
+    fn disparity_is_crossed_near_zero_at_convergence_uncrossed_beyond_and_as_the_formula() {
+        let s = Stereo {
+            interocular: 0.065,
+            convergence: 4.0,
+            fov_y: 0.75,
+            aspect: 16.0 / 9.0,
+            near: 0.05,
+        };
+        for (depth, x) in [
+            (1.0, 0.3),
+            (2.5, -0.4),
+            (4.0, 0.7),
+            (10.0, -2.0),
+            (60.0, 5.0),
+        ] {
+            let p = Vec3::new(x, 0.2, -depth);
+            let measured = pixel_x(&s, Eye::Right, p) - pixel_x(&s, Eye::Left, p);
+            let formula = s.disparity(depth, W);
+            assert!(
+                (measured - formula).abs() < 1.0,
+                "{depth} m: {measured} px vs {formula} px"
+            );
+            match depth {
+                d if d < s.convergence => assert!(measured < -1.0, "crossed at {d} m: {measured}"),
+                d if d > s.convergence => assert!(measured > 1.0, "uncrossed at {d} m: {measured}"),
+                _ => assert!(
+                    measured.abs() < 1.0,
+                    "zero at the convergence plane: {measured}"
+                ),
+            }
+        }
+    }
+
+    #[test]
+    fn the_eyes_are_parallel_with_no_vertical_disparity_and_share_the_window() {
+        let s = Stereo {
+            interocular: 0.3,
+            convergence: 2.0,
+            fov_y: 1.0,
+            aspect: 1.0,
+            near: 0.1,
+        };
+        // No toe-in: both eyes' optical axes are -Z; vertical positions agree everywhere.
+        for p in [Vec3::new(1.0, 0.7, -1.0), Vec3::new(-3.0, -2.0, -9.0)] {
+            let y = |eye| {
+                let view = Mat4::from_translation(-s.eye_offset(eye));
+                s.projection(eye).project_point3(view.transform_point3(p)).y
+            };
+            assert!((y(Eye::Left) - y(Eye::Right)).abs() < 1e-6);
+        }
+        // The window's corners on the convergence plane are the same for both eyes.
+        for eye in [Eye::Left, Eye::Right] {
+            let c = s.frustum_corners(eye, -s.near, -s.convergence);
+            let world: Vec<Vec3> = c[4..].iter().map(|v| *v + s.eye_offset(eye)).collect();
+            let half = s.convergence * 0.5f32.tan();
+            assert!(
+                world[0].distance(Vec3::new(half, -half, -2.0)) < 1e-5,
+                "{eye:?}: {:?}",
+                world[0]
+            );
+            assert!(world[2].distance(Vec3::new(-half, half, -2.0)) < 1e-5);
+        }
+    }
+}

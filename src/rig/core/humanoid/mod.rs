@@ -40,7 +40,7 @@ mod structure;
 #[cfg(test)]
 mod tests;
 
-pub use structure::NotHumanoid;
+pub use structure::{MAX_JOINTS, NotHumanoid};
 
 use super::retarget::{canonical_name, detect_convention};
 use super::skeleton::Skeleton;

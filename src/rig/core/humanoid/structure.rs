@@ -138,7 +138,7 @@ const PAIRS_PER_JOINT: usize = 4;
 const PAIRS: usize = 32;
 
 /// Skeletons with more joints are not searched for a body (a humanoid rig has hundreds).
-pub(super) const MAX_JOINTS: usize = 4096;
+pub const MAX_JOINTS: usize = 4096;
 
 /// The mirrored pairs of branches (see [`PAIRS`]).
 fn pairs(tree: &Tree) -> Vec<Pair> {
@@ -194,7 +194,7 @@ pub enum NotHumanoid {
     /// Too few joints (under 5) or all in one place.
     #[error("{0} joints, too few or all in one place: no body to read")]
     Degenerate(usize),
-    /// More joints than a humanoid rig has ([`MAX_JOINTS`]).
+    /// More joints than a humanoid rig has (over `humanoid::MAX_JOINTS`, 4,096).
     #[error("{0} joints, more than the {MAX_JOINTS} searched for a body")]
     TooMany(usize),
     /// No mirrored limbs at all.
