@@ -18,7 +18,7 @@ pub mod stereo_rig;
 pub use self::core::{path, stereo};
 pub use path::{Aim, CameraPath, CameraPose, PathError, PathKey, Tcb, Timing};
 pub use plugin::{
-    CameraPathAsset, CameraPathLoader, FilmPlugin, FilmSystems, FollowPath, PathRecorded,
+    CameraPathAsset, CameraPathLoader, Chase, FilmPlugin, FilmSystems, FollowPath, PathRecorded,
     PathRecorder,
 };
 pub use stereo_rig::{OffAxisProjection, StereoEye, StereoRig};

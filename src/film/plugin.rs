@@ -74,6 +74,7 @@ impl Plugin for FilmPlugin {
             .add_systems(PostUpdate, record_paths.in_set(FilmSystems::Record))
             .register_type::<FollowPath>()
             .register_type::<PathRecorder>()
+            .register_type::<Chase>()
             .register_type::<StereoRig>()
             .register_type::<StereoEye>();
     }
@@ -176,9 +177,10 @@ pub fn follow_paths(
     }
 }
 
-/// Records this camera's motion as a [`CameraPath`]: `toggle` starts and stops, a key is
-/// taken every `interval` seconds of virtual time (and at the stop), and at the stop the path
-/// is written to `file` (RON, when set) and announced as [`PathRecorded`].
+/// Records this camera's motion as a [`CameraPath`] (or, with [`Chase`], a chase path behind
+/// another entity): `toggle` starts and stops, a key is taken every `interval` seconds of
+/// virtual time (and at the stop), and at the stop the path is written to `file` (RON, when
+/// set) and announced as [`PathRecorded`].
 #[derive(Component, Debug, Clone, Reflect)]
 #[reflect(Component, Debug, Clone)]
 pub struct PathRecorder {
@@ -195,6 +197,55 @@ pub struct PathRecorder {
     pub keys: Vec<PathKey>,
     /// Seconds since recording started.
     pub elapsed: f32,
+    /// Record a chase path behind another entity instead of this camera's own motion.
+    pub chase: Option<Chase>,
+}
+
+/// A chase camera for [`PathRecorder`]: `distance` behind `subject` along its direction of
+/// travel (its last motion across the ground; −Z of the subject before it moves), `height`
+/// above it, looking at the point `look_height` above it. Keys are recorded as look-at keys,
+/// so the path keeps the subject in view between them.
+#[derive(Debug, Clone, Copy, PartialEq, Reflect)]
+#[reflect(Debug, Clone, PartialEq)]
+pub struct Chase {
+    /// The entity followed (a roaming character, say).
+    pub subject: Entity,
+    /// Distance behind it.
+    pub distance: f32,
+    /// Camera height above it.
+    pub height: f32,
+    /// Height above it of the point looked at.
+    pub look_height: f32,
+    /// Where the subject was at the last key, and its heading since.
+    #[reflect(ignore)]
+    pub last: Option<(Vec3, Vec3)>,
+}
+
+impl Chase {
+    /// Follows `subject` 6 m behind, 2.5 m up, looking at a point 1 m above it.
+    pub fn new(subject: Entity) -> Self {
+        Self {
+            subject,
+            distance: 6.0,
+            height: 2.5,
+            look_height: 1.0,
+            last: None,
+        }
+    }
+
+    /// The camera position and look-at target for the subject at `at` with forward `fallback`.
+    fn place(&mut self, at: Vec3, fallback: Vec3) -> (Vec3, Vec3) {
+        let across = |v: Vec3| Vec3::new(v.x, 0.0, v.z);
+        let heading = match self.last {
+            Some((before, heading)) => across(at - before).try_normalize().unwrap_or(heading),
+            None => across(fallback).try_normalize().unwrap_or(Vec3::NEG_Z),
+        };
+        self.last = Some((at, heading));
+        (
+            at - heading * self.distance + Vec3::Y * self.height,
+            at + Vec3::Y * self.look_height,
+        )
+    }
 }
 
 impl Default for PathRecorder {
@@ -206,6 +257,7 @@ impl Default for PathRecorder {
             recording: false,
             keys: Vec::new(),
             elapsed: 0.0,
+            chase: None,
         }
     }
 }
@@ -231,6 +283,7 @@ pub fn record_paths(
         &GlobalTransform,
         Option<&Projection>,
     )>,
+    subjects: Query<&GlobalTransform>,
     mut recorded: MessageWriter<PathRecorded>,
 ) {
     for (camera, mut rec, global, projection) in &mut recorders {
@@ -242,18 +295,34 @@ pub fn record_paths(
             Some(Projection::Perspective(p)) => p.fov,
             _ => PerspectiveProjection::default().fov,
         };
-        let key = |time: f32| PathKey {
-            time,
-            position,
-            aim: Aim::Rotation(rotation),
-            fov_y,
-            tcb: Tcb::default(),
+        let subject = rec
+            .chase
+            .and_then(|c| subjects.get(c.subject).ok().copied());
+        let key = |rec: &mut PathRecorder, time: f32| {
+            let (position, aim) = match (rec.chase.as_mut(), subject) {
+                (Some(chase), Some(s)) => {
+                    let (eye, target) = chase.place(s.translation(), s.forward().into());
+                    (eye, Aim::LookAt { target, roll: 0.0 })
+                }
+                _ => (position, Aim::Rotation(rotation)),
+            };
+            PathKey {
+                time,
+                position,
+                aim,
+                fov_y,
+                tcb: Tcb::default(),
+            }
         };
         if !rec.recording {
             if pressed {
                 rec.recording = true;
                 rec.elapsed = 0.0;
-                rec.keys = vec![key(0.0)];
+                if let Some(chase) = rec.chase.as_mut() {
+                    chase.last = None;
+                }
+                let first = key(&mut rec, 0.0);
+                rec.keys = vec![first];
             }
             continue;
         }
@@ -263,7 +332,8 @@ pub fn record_paths(
         let due = rec.interval.max(1e-3) * rec.keys.len() as f32;
         if pressed || rec.elapsed + 1e-4 >= due {
             let t = rec.elapsed.max(last + 1e-3);
-            rec.keys.push(key(t));
+            let next = key(&mut rec, t);
+            rec.keys.push(next);
         }
         if pressed {
             rec.recording = false;

@@ -282,3 +282,77 @@ fn f3_switches_a_stereo_rig_between_its_camera_and_two_off_axis_eyes() {
     assert!(eyes(&mut app).iter().all(|e| !e.1), "switched back");
     assert!(app.world().get::<Camera>(rig).unwrap().is_active);
 }
+
+#[test]
+fn a_chase_recorder_follows_a_moving_subject_from_behind() {
+    use bevy_walkthrough::film::Chase;
+    let dir = temp_dir("film_chase");
+    let mut app = film_app(&dir);
+    app.init_resource::<Recorded>().add_systems(
+        Last,
+        |mut seen: MessageReader<PathRecorded>, mut out: ResMut<Recorded>| {
+            out.0.extend(seen.read().cloned());
+        },
+    );
+    let fox = app
+        .world_mut()
+        .spawn(Transform::from_xyz(0.0, 0.0, 0.0))
+        .id();
+    let recorder = PathRecorder {
+        interval: 0.5,
+        chase: Some(Chase {
+            distance: 4.0,
+            height: 2.0,
+            look_height: 0.5,
+            ..Chase::new(fox)
+        }),
+        ..default()
+    };
+    app.world_mut()
+        .spawn((Camera3d::default(), Projection::default(), recorder));
+    app.update();
+    key(&mut app, KeyCode::F9, ButtonState::Pressed);
+    app.update();
+    key(&mut app, KeyCode::F9, ButtonState::Released);
+    // The subject trots along +X at 1 m/s, then turns to +Z.
+    for f in 1..=40 {
+        let t = f as f32 * 0.1;
+        let at = if t <= 2.0 {
+            Vec3::new(t, 0.0, 0.0)
+        } else {
+            Vec3::new(2.0, 0.0, t - 2.0)
+        };
+        app.world_mut()
+            .get_mut::<Transform>(fox)
+            .unwrap()
+            .translation = at;
+        app.update();
+    }
+    key(&mut app, KeyCode::F9, ButtonState::Pressed);
+    app.update();
+    let path = app.world().resource::<Recorded>().0[0]
+        .path
+        .clone()
+        .unwrap();
+    let keys = path.keys();
+    // Behind along +X while it runs that way, behind along +Z after the turn; always looking
+    // at the point above it.
+    let at_1s = keys.iter().find(|k| (k.time - 1.0).abs() < 0.05).unwrap();
+    assert!(
+        at_1s.position.distance(Vec3::new(1.0 - 4.0, 2.0, 0.0)) < 0.15,
+        "{}",
+        at_1s.position
+    );
+    let last = keys.last().unwrap();
+    assert!(
+        last.position.distance(Vec3::new(2.0, 2.0, 2.0 - 4.0)) < 0.15,
+        "{}",
+        last.position
+    );
+    for k in keys {
+        let Aim::LookAt { target, .. } = k.aim else {
+            panic!("look-at keys")
+        };
+        assert!((target.y - 0.5).abs() < 1e-6);
+    }
+}
