@@ -16,7 +16,7 @@ use bevy::prelude::*;
 
 use super::character::{BoneMapSpec, Rig};
 use super::clip::{ClipTargets, animation_clip};
-use super::humanoid::CORE;
+use super::humanoid::{CORE, analyse};
 use super::library::{MotionClip, MotionLibrary};
 use super::report::{BoneMapReport, BoneMapReported, MotionUnplayable, clip_mapping};
 use super::retarget::{BoneMap, RetargetOptions, Retargeter};
@@ -156,10 +156,11 @@ pub fn sync_character_motions(
             },
             |m| m.clone(),
         );
+        let reading = analyse(&rig.skeleton);
         let mut replaced = None;
         let report = match report {
             Some(r) if !rebuild_all => r.into_inner(),
-            _ => replaced.insert(BoneMapReport::of_rig(&rig)),
+            _ => replaced.insert(BoneMapReport::of_rig(&rig, &reading)),
         };
         for (name, clip) in library.iter() {
             let known = state.motions.iter().position(|m| m.name == name);
@@ -169,7 +170,7 @@ pub fn sync_character_motions(
                 continue;
             }
             let map = bone_map(&rig.bone_map, &clip.skeleton, &rig.skeleton);
-            let mapping = clip_mapping(name, clip.revision, &clip.skeleton, &rig, &map);
+            let mapping = clip_mapping(name, clip.revision, &clip.skeleton, &rig, &reading, &map);
             if let Some(reason) = &mapping.error {
                 warn!("motion {name:?} cannot play on {entity}: {reason}");
                 news.unplayable.write(MotionUnplayable {

@@ -81,9 +81,8 @@ impl BoneMapReport {
         self.clips.iter().find(|c| c.clip == clip)
     }
 
-    /// A report of `rig`'s reading, with no clips yet.
-    pub fn of_rig(rig: &Rig) -> Self {
-        let reading = analyse(&rig.skeleton);
+    /// A report of `rig` read as `reading` (its [`analyse`]), with no clips yet.
+    pub fn of_rig(rig: &Rig, reading: &Humanoid) -> Self {
         let joints = rig
             .skeleton
             .joints()
@@ -133,15 +132,17 @@ pub struct MotionUnplayable {
     pub reason: String,
 }
 
-/// The mapping of one clip skeleton onto a rig by `spec`, with `map` the joint map in use.
+/// The mapping of one clip skeleton onto a rig read as `ht` (its [`analyse`]), with `map`
+/// the joint map in use.
 pub fn clip_mapping(
     clip: &str,
     revision: u64,
     source: &Skeleton,
     rig: &Rig,
+    ht: &Humanoid,
     map: &BoneMap,
 ) -> ClipMapping {
-    let (hs, ht) = (analyse(source), analyse(&rig.skeleton));
+    let hs = analyse(source);
     let explicit = matches!(rig.bone_map, BoneMapSpec::Pairs(_));
     let mut pairs: Vec<JointPair> = source
         .joints()
@@ -171,7 +172,7 @@ pub fn clip_mapping(
             confidence: if explicit { 1.0 } else { weaker.confidence },
         };
     }
-    let core_unmapped = core_unmapped(&ht, source, rig, map);
+    let core_unmapped = core_unmapped(ht, source, rig, map);
     ClipMapping {
         clip: clip.to_owned(),
         revision,
@@ -180,7 +181,7 @@ pub fn clip_mapping(
         error: if explicit && map.mapped() == 0 {
             Some("no pair of BoneMapSpec::Pairs names exists in both skeletons".to_owned())
         } else {
-            unplayable_reason(&ht, map.mapped())
+            unplayable_reason(ht, map.mapped())
         },
         core_unmapped,
     }

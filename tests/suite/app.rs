@@ -8,7 +8,9 @@ use bevy::app::Plugins;
 use bevy::asset::AssetPlugin;
 use bevy::gltf::GltfPlugin;
 use bevy::image::ImagePlugin;
+use bevy::input::ButtonState;
 use bevy::input::InputPlugin;
+use bevy::input::keyboard::{Key, KeyboardInput, NativeKey};
 use bevy::mesh::MeshPlugin;
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
@@ -191,4 +193,16 @@ pub fn click(
         count: 1,
     };
     Pointer::new(PointerId::Mouse, location, event, entity)
+}
+
+/// Sends a key press or release as the window backend would.
+pub fn key(app: &mut App, code: KeyCode, state: ButtonState) {
+    app.world_mut().write_message(KeyboardInput {
+        key_code: code,
+        logical_key: Key::Unidentified(NativeKey::Unidentified),
+        state,
+        text: None,
+        repeat: false,
+        window: Entity::PLACEHOLDER,
+    });
 }

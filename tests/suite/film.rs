@@ -5,7 +5,6 @@
 use std::time::Duration;
 
 use bevy::input::ButtonState;
-use bevy::input::keyboard::{Key, KeyboardInput, NativeKey};
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use bevy_walkthrough::film::{
@@ -13,7 +12,7 @@ use bevy_walkthrough::film::{
     Timing,
 };
 
-use crate::app::{headless_with, run_until, temp_dir};
+use crate::app::{headless_with, key, run_until, temp_dir};
 
 fn film_app(dir: &std::path::Path) -> App {
     let mut app = headless_with(dir, FilmPlugin);
@@ -95,17 +94,6 @@ fn a_camera_follows_a_path_file_by_virtual_time() {
     assert!((t - 2.0).abs() < 1e-4, "{t}");
     let at = app.world().get::<Transform>(camera).unwrap().translation;
     assert!(at.distance(Vec3::new(0.0, 1.7, 6.0)) < 1e-4, "{at}");
-}
-
-fn key(app: &mut App, code: KeyCode, state: ButtonState) {
-    app.world_mut().write_message(KeyboardInput {
-        key_code: code,
-        logical_key: Key::Unidentified(NativeKey::Unidentified),
-        state,
-        text: None,
-        repeat: false,
-        window: Entity::PLACEHOLDER,
-    });
 }
 
 #[derive(Resource, Default)]

@@ -7,7 +7,6 @@ use std::time::{Duration, Instant};
 use bevy::app::Plugins;
 use bevy::camera::NormalizedRenderTarget;
 use bevy::input::ButtonState;
-use bevy::input::keyboard::{Key, KeyboardInput, NativeKey};
 use bevy::picking::backend::HitData;
 use bevy::picking::events::{Click, Pointer, Press};
 use bevy::picking::pointer::{Location, PointerButton, PointerId};
@@ -17,7 +16,9 @@ use bevy_walkthrough::rig::RigPlugin;
 use bevy_walkthrough::texturing::TexturingSettings;
 use bevy_walkthrough::walk::steer::Look;
 
-use crate::app::{drag_at, headless_camera, headless_with, on_screen, ray_casts_ignore_visibility};
+use crate::app::{
+    drag_at, headless_camera, headless_with, key, on_screen, ray_casts_ignore_visibility,
+};
 
 /// A headless app with `plugins` and the click messages Bevy's picking would send.
 fn app_with<M>(assets: &Path, plugins: impl Plugins<M>) -> App {
@@ -156,18 +157,6 @@ fn a_click_on_the_ground_sends_the_walk_camera_there_and_it_looks_where_it_walks
         app.world().get::<WalkCamera>(camera).unwrap().view,
         View::FirstPerson
     );
-}
-
-/// Sends a key press or release as the window backend would.
-fn key(app: &mut App, code: KeyCode, state: ButtonState) {
-    app.world_mut().write_message(KeyboardInput {
-        key_code: code,
-        logical_key: Key::Unidentified(NativeKey::Unidentified),
-        state,
-        text: None,
-        repeat: false,
-        window: Entity::PLACEHOLDER,
-    });
 }
 
 /// Holds `code` for `frames` updates, then releases it.
