@@ -8,6 +8,7 @@ use bevy::asset::{AssetLoader, LoadContext};
 use bevy::prelude::*;
 use bevy::transform::TransformSystems;
 
+use super::movie::{MovieFinished, MovieRecorder, abandon_movie, drive_movies, start_movie};
 use super::path::{Aim, CameraPath, PathError, PathKey, Tcb, Timing};
 use super::stereo_rig::{StereoEye, StereoRig, toggle_stereo, update_stereo_rigs};
 use crate::rig::RigSystems;
@@ -40,6 +41,9 @@ pub enum FilmSystems {
     /// [`StereoRig`](super::StereoRig)s switch and place their eye cameras (after
     /// `Follow` set the rig camera's field of view).
     Stereo,
+    /// [`MovieRecorder`](super::MovieRecorder)s settle, ask for this frame's pictures and
+    /// collect the written ones (after every camera is placed).
+    Movie,
 }
 
 impl Plugin for FilmPlugin {
@@ -47,12 +51,17 @@ impl Plugin for FilmPlugin {
         app.init_asset::<CameraPathAsset>()
             .init_asset_loader::<CameraPathLoader>()
             .add_message::<PathRecorded>()
+            .add_message::<MovieFinished>()
+            .add_observer(start_movie)
+            .add_observer(abandon_movie)
+            .add_systems(PostUpdate, drive_movies.in_set(FilmSystems::Movie))
             .configure_sets(
                 PostUpdate,
                 (
                     FilmSystems::Follow,
                     FilmSystems::Record,
                     FilmSystems::Stereo,
+                    FilmSystems::Movie,
                 )
                     .chain()
                     .after(SceneSystems::Place)
@@ -70,13 +79,19 @@ impl Plugin for FilmPlugin {
                     .chain()
                     .in_set(FilmSystems::Stereo),
             )
-            .add_systems(PostUpdate, follow_paths.in_set(FilmSystems::Follow))
+            .add_systems(
+                PostUpdate,
+                (follow_paths, follow_chases)
+                    .chain()
+                    .in_set(FilmSystems::Follow),
+            )
             .add_systems(PostUpdate, record_paths.in_set(FilmSystems::Record))
             .register_type::<FollowPath>()
             .register_type::<PathRecorder>()
             .register_type::<Chase>()
             .register_type::<StereoRig>()
-            .register_type::<StereoEye>();
+            .register_type::<StereoEye>()
+            .register_type::<MovieRecorder>();
     }
 }
 
@@ -201,12 +216,16 @@ pub struct PathRecorder {
     pub chase: Option<Chase>,
 }
 
-/// A chase camera for [`PathRecorder`]: `distance` behind `subject` along its direction of
-/// travel (its last motion across the ground; −Z of the subject before it moves), `height`
-/// above it, looking at the point `look_height` above it. Keys are recorded as look-at keys,
-/// so the path keeps the subject in view between them.
-#[derive(Debug, Clone, Copy, PartialEq, Reflect)]
-#[reflect(Debug, Clone, PartialEq)]
+/// A chase camera: `distance` behind `subject` along its direction of travel (its motion
+/// across the ground, eased over `lag` seconds; −Z of the subject before it moves), `height`
+/// above it, looking at the point `look_height` above it.
+///
+/// On a camera it follows live (in [`FilmSystems::Follow`], by virtual time, so a
+/// [`MovieRecorder`](super::MovieRecorder) films it frame-exactly); in
+/// [`PathRecorder::chase`] it is recorded as look-at keys, so the path keeps the subject in
+/// view between them.
+#[derive(Component, Debug, Clone, Copy, PartialEq, Reflect)]
+#[reflect(Component, Debug, Clone, PartialEq)]
 pub struct Chase {
     /// The entity followed (a roaming character, say).
     pub subject: Entity,
@@ -216,28 +235,43 @@ pub struct Chase {
     pub height: f32,
     /// Height above it of the point looked at.
     pub look_height: f32,
-    /// Where the subject was at the last key, and its heading since.
+    /// Seconds over which the camera swings round behind a turning subject (0: at once).
+    pub lag: f32,
+    /// Where the subject was last, and the heading followed.
     #[reflect(ignore)]
     pub last: Option<(Vec3, Vec3)>,
 }
 
 impl Chase {
-    /// Follows `subject` 6 m behind, 2.5 m up, looking at a point 1 m above it.
+    /// Follows `subject` 6 m behind, 2.5 m up, looking at a point 1 m above it, swinging
+    /// round over 1 s.
     pub fn new(subject: Entity) -> Self {
         Self {
             subject,
             distance: 6.0,
             height: 2.5,
             look_height: 1.0,
+            lag: 1.0,
             last: None,
         }
     }
 
-    /// The camera position and look-at target for the subject at `at` with forward `fallback`.
-    fn place(&mut self, at: Vec3, fallback: Vec3) -> (Vec3, Vec3) {
+    /// The camera position and look-at target for the subject at `at` with forward
+    /// `fallback`, `dt` seconds after the last call.
+    fn place(&mut self, at: Vec3, fallback: Vec3, dt: f32) -> (Vec3, Vec3) {
         let across = |v: Vec3| Vec3::new(v.x, 0.0, v.z);
         let heading = match self.last {
-            Some((before, heading)) => across(at - before).try_normalize().unwrap_or(heading),
+            Some((before, heading)) => match across(at - before).try_normalize() {
+                Some(travel) => {
+                    let k = if self.lag > 0.0 {
+                        1.0 - (-dt / self.lag).exp()
+                    } else {
+                        1.0
+                    };
+                    heading.lerp(travel, k).try_normalize().unwrap_or(travel)
+                }
+                None => heading,
+            },
             None => across(fallback).try_normalize().unwrap_or(Vec3::NEG_Z),
         };
         self.last = Some((at, heading));
@@ -245,6 +279,33 @@ impl Chase {
             at - heading * self.distance + Vec3::Y * self.height,
             at + Vec3::Y * self.look_height,
         )
+    }
+}
+
+/// Where a chased subject is: drawn, set, and whether it has a parent.
+type Subject = (
+    &'static GlobalTransform,
+    Option<&'static Transform>,
+    Has<ChildOf>,
+);
+
+/// Places every [`Chase`] camera behind its subject (where it is this frame when it is a
+/// root entity, else where it was drawn last frame).
+pub fn follow_chases(
+    time: Res<Time>,
+    mut cameras: Query<(&mut Chase, &mut Transform), Without<FollowPath>>,
+    subjects: Query<Subject, Without<Chase>>,
+) {
+    for (mut chase, mut transform) in &mut cameras {
+        let Ok((global, local, child)) = subjects.get(chase.subject) else {
+            continue;
+        };
+        let at = match local {
+            Some(t) if !child => *t,
+            _ => global.compute_transform(),
+        };
+        let (eye, target) = chase.place(at.translation, at.forward().into(), time.delta_secs());
+        *transform = Transform::from_translation(eye).looking_at(target, Vec3::Y);
     }
 }
 
@@ -298,10 +359,11 @@ pub fn record_paths(
         let subject = rec
             .chase
             .and_then(|c| subjects.get(c.subject).ok().copied());
+        let interval = rec.interval;
         let key = |rec: &mut PathRecorder, time: f32| {
             let (position, aim) = match (rec.chase.as_mut(), subject) {
                 (Some(chase), Some(s)) => {
-                    let (eye, target) = chase.place(s.translation(), s.forward().into());
+                    let (eye, target) = chase.place(s.translation(), s.forward().into(), interval);
                     (eye, Aim::LookAt { target, roll: 0.0 })
                 }
                 _ => (position, Aim::Rotation(rotation)),

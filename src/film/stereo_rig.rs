@@ -1,10 +1,12 @@
 //! The live stereo preview: a [`StereoRig`] camera renders through two off-axis eye cameras
-//! side by side in its viewport ([`stereo`](super::stereo) is the geometry).
+//! side by side in its viewport ([`stereo`](super::stereo) is the geometry). Each eye is a
+//! plain perspective sheared by Bevy's `SubCameraView`, so everything Bevy does for a
+//! perspective camera (clustering, cascades, culling) applies unchanged.
 
-use bevy::camera::{CameraProjection, SubCameraView, Viewport};
-use bevy::math::Vec3A;
+use bevy::camera::{SubCameraView, Viewport};
 use bevy::prelude::*;
 
+use super::movie::MovieRun;
 use super::stereo::{Eye, Stereo};
 
 /// Stereo 3D for this camera: two parallel eyes `interocular` apart whose off-axis frusta
@@ -44,59 +46,38 @@ pub struct StereoEye {
     pub right: bool,
 }
 
-/// An eye's off-axis projection as a Bevy camera projection.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct OffAxisProjection {
-    /// The pair's geometry (its `aspect` follows the viewport).
-    pub stereo: Stereo,
-    /// This eye.
-    pub eye: Eye,
-    /// Far distance for culling.
-    pub far: f32,
-}
-
-impl CameraProjection for OffAxisProjection {
-    fn get_clip_from_view(&self) -> Mat4 {
-        self.stereo.projection(self.eye)
-    }
-
-    fn get_clip_from_view_for_sub(&self, sub: &SubCameraView) -> Mat4 {
-        let (l, r, b, t) = self.stereo.frustum(self.eye);
-        let full = sub.full_size.as_vec2();
-        let (x0, x1) = (
-            sub.offset.x / full.x,
-            (sub.offset.x + sub.size.x as f32) / full.x,
-        );
-        let y_top = sub.offset.y / full.y;
-        let y_bottom = (sub.offset.y + sub.size.y as f32) / full.y;
-        let sub_frustum = (
-            l + (r - l) * x0,
-            l + (r - l) * x1,
-            t - (t - b) * y_bottom,
-            t - (t - b) * y_top,
-        );
-        Stereo::frustum_projection(sub_frustum, self.stereo.near)
-    }
-
-    fn update(&mut self, width: f32, height: f32) {
-        if width > 0.0 && height > 0.0 {
-            self.stereo.aspect = width / height;
-        }
-    }
-
-    fn far(&self) -> f32 {
-        self.far
-    }
-
-    fn get_frustum_corners(&self, z_near: f32, z_far: f32) -> [Vec3A; 8] {
-        self.stereo
-            .frustum_corners(self.eye, z_near, z_far)
-            .map(Vec3A::from)
-    }
+/// An eye of a stereo pair as a Bevy camera: a plain perspective with the camera's field of
+/// view, sheared off-axis by a `SubCameraView` of a wider symmetric view
+/// ([`Stereo::sub_view`]), `interocular / 2` to the side. Eye images are `size` pixels.
+pub(crate) fn eye_camera(
+    stereo: Stereo,
+    side: Eye,
+    size: UVec2,
+    far: f32,
+) -> (SubCameraView, PerspectiveProjection, Transform) {
+    let (full_size, offset, sub) = stereo.sub_view(side, size.x, size.y);
+    (
+        SubCameraView {
+            full_size,
+            offset,
+            size: sub,
+        },
+        PerspectiveProjection {
+            fov: stereo.fov_y,
+            near: stereo.near,
+            far,
+            aspect_ratio: stereo.aspect,
+            ..default()
+        },
+        Transform::from_translation(stereo.eye_offset(side)),
+    )
 }
 
 /// Switches rigs by their keys.
-pub fn toggle_stereo(keys: Option<Res<ButtonInput<KeyCode>>>, mut rigs: Query<&mut StereoRig>) {
+pub(crate) fn toggle_stereo(
+    keys: Option<Res<ButtonInput<KeyCode>>>,
+    mut rigs: Query<&mut StereoRig>,
+) {
     let Some(keys) = keys else { return };
     for mut rig in &mut rigs {
         if keys.just_pressed(rig.toggle) {
@@ -105,11 +86,19 @@ pub fn toggle_stereo(keys: Option<Res<ButtonInput<KeyCode>>>, mut rigs: Query<&m
     }
 }
 
+/// A rig camera as [`update_stereo_rigs`] reads it.
+type Rig = (
+    Entity,
+    &'static StereoRig,
+    &'static Camera,
+    &'static Projection,
+);
+
 /// Spawns, places and switches every rig's eye cameras. It writes through commands, and
 /// only what changed, so it reads cameras alongside the systems that read them.
-pub fn update_stereo_rigs(
+pub(crate) fn update_stereo_rigs(
     mut commands: Commands,
-    rigs: Query<(Entity, &StereoRig, &Camera, &Projection), Without<StereoEye>>,
+    rigs: Query<Rig, (Without<StereoEye>, Without<MovieRun>)>,
     eyes: Query<(Entity, &StereoEye, &Camera, &Projection, &Transform), Without<StereoRig>>,
 ) {
     let mut have = Vec::new();
@@ -119,46 +108,42 @@ pub fn update_stereo_rigs(
         };
         have.push((eye.rig, eye.right));
         let side = if eye.right { Eye::Right } else { Eye::Left };
-        let current = match projection {
-            Projection::Custom(c) => c.get::<OffAxisProjection>().copied(),
-            _ => None,
-        };
-        let stereo = stereo_of(rig, rig_projection);
-        let wanted = OffAxisProjection {
-            // The aspect follows the viewport (Bevy updates it).
-            stereo: Stereo {
-                aspect: current.map_or(stereo.aspect, |c| c.stereo.aspect),
-                ..stereo
-            },
-            eye: side,
-            far: far_of(rig_projection),
-        };
+        let viewport = half_viewport(rig_camera, eye.right);
+        let size = viewport.as_ref().map_or(UVec2::ONE, |v| v.physical_size);
+        let stereo = stereo_of((rig.interocular, rig.convergence), rig_projection, size);
+        let (sub, want, place) = eye_camera(stereo, side, size, far_of(rig_projection));
         let mut e = commands.entity(entity);
-        if current != Some(wanted) {
-            e.insert(Projection::custom(wanted));
+        // Bevy keeps the aspect ratio in step with the viewport; the rest is the rig's.
+        let same = matches!(projection, Projection::Perspective(p)
+            if (p.fov, p.near, p.far) == (want.fov, want.near, want.far));
+        if !same {
+            e.insert(Projection::Perspective(want));
         }
-        let offset = stereo.eye_offset(side);
-        if transform.translation != offset {
-            e.insert(Transform::from_translation(offset));
+        if *transform != place {
+            e.insert(place);
         }
         let order = rig_camera.order + 1 + isize::from(eye.right);
-        let viewport = half_viewport(rig_camera, eye.right);
         let same_viewport = match (&camera.viewport, &viewport) {
             (Some(a), Some(b)) => {
                 a.physical_position == b.physical_position && a.physical_size == b.physical_size
             }
             (a, b) => a.is_none() && b.is_none(),
         };
-        if camera.is_active != rig.enabled || camera.order != order || !same_viewport {
+        if camera.is_active != rig.enabled
+            || camera.order != order
+            || !same_viewport
+            || camera.sub_camera_view != Some(sub)
+        {
             e.insert(Camera {
                 is_active: rig.enabled,
                 order,
                 viewport,
+                sub_camera_view: Some(sub),
                 ..camera.clone()
             });
         }
     }
-    for (entity, rig, camera, projection) in &rigs {
+    for (entity, rig, camera, _) in &rigs {
         if camera.is_active == rig.enabled {
             commands.entity(entity).insert(Camera {
                 is_active: !rig.enabled,
@@ -167,48 +152,79 @@ pub fn update_stereo_rigs(
         }
         for right in [false, true] {
             if !have.contains(&(entity, right)) {
-                let side = if right { Eye::Right } else { Eye::Left };
-                let stereo = stereo_of(rig, projection);
-                commands.spawn((
-                    Camera3d::default(),
-                    Camera {
-                        is_active: false,
-                        ..default()
-                    },
-                    Projection::custom(OffAxisProjection {
-                        stereo,
-                        eye: side,
-                        far: far_of(projection),
-                    }),
-                    Transform::from_translation(stereo.eye_offset(side)),
-                    StereoEye { rig: entity, right },
-                    Name::new(if right { "right eye" } else { "left eye" }),
-                    ChildOf(entity),
-                ));
+                // Placed and shaped on the next run, once it exists.
+                let eye = commands
+                    .spawn((
+                        Camera3d::default(),
+                        Camera {
+                            is_active: false,
+                            ..default()
+                        },
+                        StereoEye { rig: entity, right },
+                        Name::new(if right { "right eye" } else { "left eye" }),
+                        ChildOf(entity),
+                    ))
+                    .id();
+                copy_look(&mut commands, entity, eye);
             }
         }
     }
 }
 
-/// The pair's geometry from the rig and its camera's perspective projection.
-fn stereo_of(rig: &StereoRig, projection: &Projection) -> Stereo {
-    let (fov_y, near, aspect) = match projection {
-        Projection::Perspective(p) => (p.fov, p.near, p.aspect_ratio),
+/// Gives camera `to` what makes camera `from`'s picture: sky and environment light, fog,
+/// HDR, exposure, tonemapping, colour grading, bloom and anti-aliasing (not what moves or
+/// drives it), so the eyes of a stereo pair see what the camera would.
+pub(crate) fn copy_look(commands: &mut Commands, from: Entity, to: Entity) {
+    use bevy::camera::{Exposure, Hdr};
+    use bevy::core_pipeline::tonemapping::{DebandDither, Tonemapping};
+    use bevy::light::{EnvironmentMapLight, GeneratedEnvironmentMapLight, Skybox};
+    use bevy::pbr::DistanceFog;
+    use bevy::post_process::bloom::Bloom;
+    use bevy::render::view::{ColorGrading, Msaa};
+    commands.entity(from).clone_with_opt_in(to, |b| {
+        b.allow::<(
+            Hdr,
+            Exposure,
+            Tonemapping,
+            DebandDither,
+            ColorGrading,
+            Msaa,
+            Bloom,
+        )>()
+        .allow::<(
+            Skybox,
+            EnvironmentMapLight,
+            GeneratedEnvironmentMapLight,
+            DistanceFog,
+        )>()
+        .allow::<crate::texturing::ProceduralSky>();
+    });
+}
+
+/// The pair's geometry for eyes `interocular` apart converging at `convergence`, with the
+/// camera's perspective projection, for eye images of `size` pixels.
+pub(crate) fn stereo_of(
+    (interocular, convergence): (f32, f32),
+    projection: &Projection,
+    size: UVec2,
+) -> Stereo {
+    let (fov_y, near) = match projection {
+        Projection::Perspective(p) => (p.fov, p.near),
         _ => {
             let p = PerspectiveProjection::default();
-            (p.fov, p.near, p.aspect_ratio)
+            (p.fov, p.near)
         }
     };
     Stereo {
-        interocular: rig.interocular,
-        convergence: rig.convergence.max(near * 2.0),
+        interocular,
+        convergence: convergence.max(near * 2.0),
         fov_y,
-        aspect: aspect / 2.0,
+        aspect: size.x.max(1) as f32 / size.y.max(1) as f32,
         near,
     }
 }
 
-fn far_of(projection: &Projection) -> f32 {
+pub(crate) fn far_of(projection: &Projection) -> f32 {
     match projection {
         Projection::Perspective(p) => p.far,
         _ => PerspectiveProjection::default().far,

@@ -19,6 +19,7 @@
 //! levels of a morphing mesh take on its [`MeshMorphWeights`], so that they sway, blink or
 //! talk with it.
 
+use crate::film::FrameExact;
 use bevy::app::AnimationSystems;
 use bevy::camera::visibility::VisibilityRange;
 use bevy::light::{NotShadowCaster, NotShadowReceiver};
@@ -280,11 +281,17 @@ fn finish(
     mut tasks: Query<Running>,
     mut meshes: ResMut<Assets<Mesh>>,
     view: Res<LodView>,
+    exact: Option<Res<FrameExact>>,
 ) {
     for (entity, mut task, lod, mesh, material, skin, morph, no_cast, no_receive, pickable) in
         &mut tasks
     {
-        let Some(result) = check_ready(&mut task.0) else {
+        // Frame-exact recording waits: the levels appear a fixed frame after the mesh.
+        let ready = match exact {
+            Some(_) => Some(bevy::tasks::block_on(&mut task.0)),
+            None => check_ready(&mut task.0),
+        };
+        let Some(result) = ready else {
             continue;
         };
         commands.entity(entity).remove::<LodTask>();

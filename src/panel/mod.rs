@@ -28,6 +28,7 @@
 //! [`help`] draws the keys of the walkthrough in a corner (F1 hides it and the window).
 
 pub mod city;
+pub mod film;
 pub mod frame;
 pub mod help;
 pub mod lod;

@@ -4,7 +4,7 @@ use bevy::prelude::*;
 use bevy_egui::{EguiContext, EguiPlugin, EguiPrimaryContextPass, PrimaryEguiContext, egui};
 
 use super::{
-    PanelSections, PanelSettings, city, frame, help, lod, motion, pose, roam, scene, tiles,
+    PanelSections, PanelSettings, city, film, frame, help, lod, motion, pose, roam, scene, tiles,
 };
 
 /// System sets of [`PanelPlugin`].
@@ -53,6 +53,7 @@ impl Plugin for PanelPlugin {
         lod::add_section(app);
         tiles::add_section(app);
         roam::add_section(app);
+        film::add_section(app);
         frame::add_section(app);
         help::add_section(app);
     }

@@ -17,6 +17,7 @@
 //! 4. **Re-plan.** Whenever the map changes, the rest of the course is checked against the
 //!    grid; if a leg now crosses a blocked cell the agent stops and plans again.
 
+use crate::film::FrameExact;
 use bevy::prelude::*;
 use bevy::tasks::{AsyncComputeTaskPool, Task, block_on, poll_once};
 
@@ -212,6 +213,7 @@ pub(super) fn plan_paths(
     settings: Res<RoamSettings>,
     mut stats: ResMut<RoamStats>,
     mut agents: Query<(Entity, &Roam, &Transform, &mut RoamAgent)>,
+    exact: Option<Res<FrameExact>>,
 ) {
     for (entity, roam, transform, mut agent) in &mut agents {
         if roam.target != agent.goal {
@@ -265,7 +267,8 @@ pub(super) fn plan_paths(
                 continue;
             }
         };
-        if octile(q.start, q.goal) <= settings.sync_plan_cells as f64 {
+        // Frame-exact recording plans in the frame the target is set.
+        if exact.is_some() || octile(q.start, q.goal) <= settings.sync_plan_cells as f64 {
             let planned = plan(layer.planner(), q, target, false);
             accept(
                 &mut commands,

@@ -26,6 +26,7 @@ use std::hash::BuildHasher;
 use std::sync::Arc;
 use std::time::Instant;
 
+use crate::film::FrameExact;
 use bevy::ecs::system::SystemParam;
 use bevy::math::Affine3A;
 use bevy::platform::hash::FixedHasher;
@@ -242,7 +243,9 @@ pub(super) fn update_map(
     settings: Res<RoamSettings>,
     marked: Marked,
     agents: Query<&Roam>,
+    exact: Option<Res<FrameExact>>,
 ) {
+    let exact = exact.is_some();
     let map = &mut *map;
     let ground_moved = refresh(&mut map.ground, marked.grounds.iter(), &marked);
     let obstacles_moved = refresh(&mut map.obstacles, marked.obstacles.iter(), &marked);
@@ -264,7 +267,13 @@ pub(super) fn update_map(
     } else if !obstacles_moved.is_empty() {
         patch_layers(map, &obstacles_moved);
     }
-    if let Some(done) = map.job.as_mut().and_then(|(_, t)| block_on(poll_once(t))) {
+    // Frame-exact recording waits for the job: the map changes in a frame that does not
+    // depend on the machine's speed.
+    let ready = |t: &mut Task<Done>| match exact {
+        true => Some(block_on(t)),
+        false => block_on(poll_once(t)),
+    };
+    if let Some(done) = map.job.as_mut().and_then(|(_, t)| ready(t)) {
         map.job = None;
         install(map, done);
         stats.map = map.stats.clone();

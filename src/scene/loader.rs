@@ -9,6 +9,8 @@
 use bevy::asset::io::Reader;
 use bevy::asset::{AssetLoader, LoadContext};
 use bevy::prelude::*;
+
+use crate::film::{Aim, CameraPath, PathKey, Tcb, Timing};
 use bevy::tasks::futures_lite::StreamExt;
 use serde::{Deserialize, Serialize};
 
@@ -76,6 +78,11 @@ pub struct ThreeDs {
     pub textures: Vec<TextureRef>,
     /// Nodes in the scene.
     pub node_count: usize,
+    /// The file's cameras as camera paths (name, path), in the scene's space: their keyframer
+    /// motion sampled every frame at `frames_per_second`, or one still key. Play one with
+    /// [`FollowPath`](crate::film::FollowPath) after
+    /// [`CameraPath::transformed`](crate::film::CameraPath::transformed) by where the scene is.
+    pub cameras: Vec<(String, CameraPath)>,
     /// Everything the parser and loader recovered from (also logged as warnings).
     pub warnings: Vec<String>,
 }
@@ -203,6 +210,7 @@ impl AssetLoader for ThreeDsLoader {
             animation_graph,
             textures,
             node_count: graph.nodes.len(),
+            cameras: camera_paths(&file, settings, &mut warnings),
             warnings,
         })
     }
@@ -210,6 +218,44 @@ impl AssetLoader for ThreeDsLoader {
     fn extensions(&self) -> &[&str] {
         EXTENSIONS
     }
+}
+
+/// The file's cameras as paths in the scene root's space (Z-up converted and scaled as the
+/// scene root is), with the vertical field of view of a 4:3 frame like [`ThreeDsCamera`].
+fn camera_paths(
+    file: &three_ds::ThreeDsFile,
+    settings: &ThreeDsLoaderSettings,
+    warnings: &mut Vec<String>,
+) -> Vec<(String, CameraPath)> {
+    let mut root = bevy::math::Affine3A::IDENTITY;
+    if settings.convert_z_up {
+        root = bevy::math::Affine3A::from_quat(three_ds::Z_UP_TO_Y_UP);
+    }
+    if settings.apply_master_scale && file.master_scale.is_finite() && file.master_scale > 0.0 {
+        root *= bevy::math::Affine3A::from_scale(Vec3::splat(file.master_scale));
+    }
+    let fps = settings.frames_per_second.max(1e-3);
+    let mut paths = Vec::new();
+    for motion in three_ds::camera_motions(file) {
+        let start = motion.samples[0].frame;
+        let keys = motion
+            .samples
+            .iter()
+            .map(|s| PathKey {
+                time: (s.frame - start) / fps,
+                position: s.position,
+                aim: Aim::Rotation(s.rotation),
+                fov_y: (2.0 * ((s.horizontal_fov * 0.5).tan() * 0.75).atan())
+                    .clamp(1e-3, std::f32::consts::PI - 1e-3),
+                tcb: Tcb::default(),
+            })
+            .collect();
+        match CameraPath::new(keys, Timing::Keys).and_then(|p| p.transformed(root)) {
+            Ok(path) => paths.push((motion.name, path)),
+            Err(e) => warnings.push(format!("camera {}: no path ({e})", motion.name)),
+        }
+    }
+    paths
 }
 
 impl ThreeDsLoader {

@@ -8,8 +8,8 @@ use bevy::input::ButtonState;
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use bevy_walkthrough::film::{
-    Aim, CameraPath, CameraPathAsset, FilmPlugin, FollowPath, PathKey, PathRecorded, PathRecorder,
-    Timing,
+    Aim, CameraPath, CameraPathAsset, FilmPlugin, FollowPath, FrameExact, MovieFinished,
+    MoviePhase, MovieRecorder, PathKey, PathRecorded, PathRecorder, Timing,
 };
 
 use crate::app::{headless_with, key, run_until, temp_dir};
@@ -195,8 +195,7 @@ fn a_bad_path_file_fails_to_load_saying_why() {
 
 #[test]
 fn f3_switches_a_stereo_rig_between_its_camera_and_two_off_axis_eyes() {
-    use bevy_walkthrough::film::stereo::{Eye, Stereo};
-    use bevy_walkthrough::film::{OffAxisProjection, StereoEye, StereoRig};
+    use bevy_walkthrough::film::{StereoEye, StereoRig};
     let dir = temp_dir("film_stereo");
     let mut app = film_app(&dir);
     let rig = app
@@ -212,6 +211,7 @@ fn f3_switches_a_stereo_rig_between_its_camera_and_two_off_axis_eyes() {
         ))
         .id();
     app.update();
+    app.update();
     let eyes = |app: &mut App| {
         let mut q = app
             .world_mut()
@@ -219,11 +219,18 @@ fn f3_switches_a_stereo_rig_between_its_camera_and_two_off_axis_eyes() {
         let mut out: Vec<_> = q
             .iter(app.world())
             .map(|(e, c, p, t, parent)| {
-                let Projection::Custom(custom) = p else {
-                    panic!("custom projection")
+                let Projection::Perspective(p) = p else {
+                    panic!("a perspective eye")
                 };
-                let off = *custom.get::<OffAxisProjection>().expect("off-axis");
-                (e.right, c.is_active, off, t.translation, parent.parent())
+                let sub = c.sub_camera_view.expect("sheared by a sub-view");
+                (
+                    e.right,
+                    c.is_active,
+                    (p.fov, p.near),
+                    sub,
+                    t.translation,
+                    parent.parent(),
+                )
             })
             .collect();
         out.sort_by_key(|e| e.0);
@@ -232,7 +239,7 @@ fn f3_switches_a_stereo_rig_between_its_camera_and_two_off_axis_eyes() {
     let off = eyes(&mut app);
     assert_eq!(off.len(), 2);
     assert!(
-        off.iter().all(|e| !e.1 && e.4 == rig),
+        off.iter().all(|e| !e.1 && e.5 == rig),
         "eyes idle, children of the rig"
     );
     assert!(app.world().get::<Camera>(rig).unwrap().is_active);
@@ -246,24 +253,18 @@ fn f3_switches_a_stereo_rig_between_its_camera_and_two_off_axis_eyes() {
         !app.world().get::<Camera>(rig).unwrap().is_active,
         "the rig camera does not"
     );
-    for (right, _, projection, at, _) in &on {
-        let eye = if *right { Eye::Right } else { Eye::Left };
-        assert_eq!(projection.eye, eye);
+    let p = PerspectiveProjection::default();
+    for (right, _, lens, sub, at, _) in &on {
+        assert_eq!(*lens, (p.fov, p.near), "the rig camera's lens");
         assert!(
             (at.x - if *right { 0.05 } else { -0.05 }).abs() < 1e-6,
             "{at}"
         );
-        let Projection::Perspective(p) = PerspectiveProjection::default().into() else {
-            unreachable!()
-        };
-        let want = Stereo {
-            interocular: 0.1,
-            convergence: 3.0,
-            fov_y: p.fov,
-            aspect: projection.stereo.aspect,
-            near: p.near,
-        };
-        assert_eq!(projection.stereo, want);
+        // Each eye is the inner part of a wider view: the left eye its right part.
+        assert!(sub.full_size.x > sub.size.x && sub.full_size.y == sub.size.y);
+        let inner = (sub.full_size.x - sub.size.x) as f32;
+        let want = if *right { 0.0 } else { inner };
+        assert!((sub.offset.x - want).abs() <= 0.5, "{sub:?}");
     }
     key(&mut app, KeyCode::F3, ButtonState::Pressed);
     app.update();
@@ -292,6 +293,7 @@ fn a_chase_recorder_follows_a_moving_subject_from_behind() {
             distance: 4.0,
             height: 2.0,
             look_height: 0.5,
+            lag: 0.0,
             ..Chase::new(fox)
         }),
         ..default()
@@ -343,4 +345,210 @@ fn a_chase_recorder_follows_a_moving_subject_from_behind() {
         };
         assert!((target.y - 0.5).abs() < 1e-6);
     }
+}
+
+/// The recorder's clock: a step of `ms` milliseconds manual time, if that is the strategy.
+fn manual_step_ms(app: &App) -> Option<u128> {
+    match app.world().resource::<TimeUpdateStrategy>() {
+        TimeUpdateStrategy::ManualDuration(d) => Some(d.as_millis()),
+        _ => None,
+    }
+}
+
+#[test]
+fn a_movie_recorder_takes_the_clock_renders_offscreen_and_gives_both_back() {
+    let dir = temp_dir("film_movie_clock");
+    let mut app = film_app(&dir);
+    let recorder = MovieRecorder::new(dir.join("movie"), 2.0, 25, UVec2::new(64, 36)).unwrap();
+    assert_eq!(recorder.frames, 50);
+    let camera = app.world_mut().spawn((Camera3d::default(), recorder)).id();
+    for _ in 0..3 {
+        app.update();
+    }
+    // 1/25 s per frame whatever the wall clock; virtual time stands still while the scene
+    // (no renderer here) settles; background work is to finish within its frame.
+    assert_eq!(manual_step_ms(&app), Some(40));
+    assert!(app.world().resource::<Time<Virtual>>().is_paused());
+    assert!(app.world().contains_resource::<FrameExact>());
+    let target = app
+        .world()
+        .get::<bevy::camera::RenderTarget>(camera)
+        .unwrap();
+    let bevy::camera::RenderTarget::Image(image) = target else {
+        panic!("the camera renders to {target:?}");
+    };
+    let image = app
+        .world()
+        .resource::<Assets<Image>>()
+        .get(&image.handle)
+        .unwrap();
+    assert_eq!(image.size(), UVec2::new(64, 36));
+    let progress = &app.world().get::<MovieRecorder>(camera).unwrap().progress;
+    assert_eq!((progress.phase, progress.total), (MoviePhase::Settling, 50));
+    assert!(dir.join("movie").is_dir());
+
+    // Taken away before the end: the app's own clock (100 ms steps) and target come back.
+    app.world_mut().entity_mut(camera).remove::<MovieRecorder>();
+    app.update();
+    assert_eq!(manual_step_ms(&app), Some(100));
+    assert!(!app.world().resource::<Time<Virtual>>().is_paused());
+    assert!(!app.world().contains_resource::<FrameExact>());
+    assert!(matches!(
+        app.world().get::<bevy::camera::RenderTarget>(camera),
+        Some(bevy::camera::RenderTarget::Window(_))
+    ));
+}
+
+#[test]
+fn a_recorder_that_cannot_record_says_why_and_leaves_the_clock_alone() {
+    let dir = temp_dir("film_movie_bad");
+    let mut app = film_app(&dir);
+    assert!(MovieRecorder::new(dir.join("m"), 0.0, 30, UVec2::splat(8)).is_err());
+    let mut zero_fps = MovieRecorder::new(dir.join("m"), 1.0, 30, UVec2::splat(8)).unwrap();
+    zero_fps.fps = 0;
+    let huge = MovieRecorder {
+        size: UVec2::new(100_000, 10),
+        fps: 30,
+        ..zero_fps.clone()
+    };
+    std::fs::write(dir.join("file"), b"x").unwrap();
+    let unwritable = MovieRecorder::new(dir.join("file/m"), 1.0, 30, UVec2::splat(8)).unwrap();
+    for (recorder, why) in [(zero_fps, "fps"), (huge, "pixels"), (unwritable, "file")] {
+        let camera = app.world_mut().spawn((Camera3d::default(), recorder)).id();
+        app.update();
+        let said: Vec<_> = app
+            .world_mut()
+            .resource_mut::<Messages<MovieFinished>>()
+            .drain()
+            .collect();
+        assert_eq!(said.len(), 1);
+        let error = said[0].result.as_ref().unwrap_err();
+        assert!(error.contains(why), "{error}");
+        let progress = &app.world().get::<MovieRecorder>(camera).unwrap().progress;
+        assert_eq!(progress.phase, MoviePhase::Failed);
+        assert_eq!(manual_step_ms(&app), Some(100));
+        assert!(!app.world().contains_resource::<FrameExact>());
+    }
+}
+
+#[test]
+fn a_chase_camera_swings_round_behind_a_turning_subject() {
+    use bevy_walkthrough::film::Chase;
+    let dir = temp_dir("film_chase_live");
+    let mut app = film_app(&dir);
+    let fox = app.world_mut().spawn(Transform::default()).id();
+    let camera = app
+        .world_mut()
+        .spawn((
+            Camera3d::default(),
+            Chase {
+                distance: 4.0,
+                height: 2.0,
+                look_height: 0.5,
+                lag: 0.5,
+                ..Chase::new(fox)
+            },
+        ))
+        .id();
+    let step = |app: &mut App, at: &mut Vec3, velocity: Vec3| {
+        *at += velocity * 0.1;
+        app.world_mut()
+            .get_mut::<Transform>(fox)
+            .unwrap()
+            .translation = *at;
+        app.update();
+        *app.world().get::<Transform>(camera).unwrap()
+    };
+    let mut at = Vec3::ZERO;
+    // 3 s along +X: settled 4 m behind, 2 m up, looking at the point above the subject.
+    let mut seen = Transform::default();
+    for _ in 0..30 {
+        seen = step(&mut app, &mut at, Vec3::X);
+    }
+    assert!(
+        seen.translation
+            .distance(at - 4.0 * Vec3::X + 2.0 * Vec3::Y)
+            < 0.05,
+        "{seen:?}"
+    );
+    let look = (at + 0.5 * Vec3::Y - seen.translation).normalize();
+    assert!(seen.forward().dot(look) > 0.9999);
+    // It turns to +Z: a moment later the camera is still swinging, then settles behind.
+    let swinging = step(&mut app, &mut at, Vec3::Z);
+    let behind_z =
+        |t: &Transform, at: Vec3| t.translation.distance(at - 4.0 * Vec3::Z + 2.0 * Vec3::Y);
+    assert!(behind_z(&swinging, at) > 1.0, "{swinging:?}");
+    for _ in 0..30 {
+        seen = step(&mut app, &mut at, Vec3::Z);
+    }
+    assert!(behind_z(&seen, at) < 0.05, "{seen:?}");
+}
+
+/// The shipped `.3ds` fixtures.
+fn fixtures_3ds() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/3ds")
+}
+
+#[test]
+fn a_3ds_target_camera_becomes_a_path_that_keeps_its_target_in_view() {
+    use bevy_walkthrough::scene::three_ds::{self, NodeContent, SceneGraph, Z_UP_TO_Y_UP};
+    use bevy_walkthrough::scene::{ScenePlugin, ThreeDs};
+    let bytes = std::fs::read(fixtures_3ds().join("TargetCameraAnim.3ds")).unwrap();
+    let file = three_ds::parse(&bytes).unwrap();
+    let motions = three_ds::camera_motions(&file);
+    assert_eq!(motions.len(), 1);
+    let (first, last) = (motions[0].samples[0], *motions[0].samples.last().unwrap());
+    assert!(
+        first.position.distance(last.position) > 1.0,
+        "the camera moves"
+    );
+
+    // Through the loader: the path in the scene's (Y-up) space, every frame at 30 fps.
+    let mut app = headless_with(&fixtures_3ds(), (ScenePlugin, FilmPlugin));
+    let handle: Handle<ThreeDs> = app
+        .world()
+        .resource::<AssetServer>()
+        .load("TargetCameraAnim.3ds");
+    run_until(&mut app, 200, |w| {
+        w.resource::<Assets<ThreeDs>>().contains(&handle)
+    });
+    let asset = app
+        .world()
+        .resource::<Assets<ThreeDs>>()
+        .get(&handle)
+        .unwrap();
+    let [(name, path)] = &asset.cameras[..] else {
+        panic!("cameras: {:?}", asset.cameras.len());
+    };
+    assert_eq!(name, &motions[0].name);
+    let frames = last.frame - first.frame;
+    assert!(
+        (path.duration() - frames / 30.0).abs() < 1e-4,
+        "{}",
+        path.duration()
+    );
+    // At every frame the path looks at the target node as the scene graph places it.
+    let target = |frame: f32| {
+        let graph = SceneGraph::build(&file, frame);
+        let worlds = graph.world_matrices();
+        let i = graph
+            .nodes
+            .iter()
+            .position(|n| n.content == NodeContent::Target)
+            .unwrap();
+        Z_UP_TO_Y_UP * worlds[i].w_axis.truncate()
+    };
+    let mut checked = 0;
+    for frame in (first.frame as u32..=last.frame as u32).step_by(7) {
+        let t = (frame as f32 - first.frame) / 30.0;
+        let pose = path.sample(t);
+        let to_target = (target(frame as f32) - pose.position).normalize();
+        let forward = pose.rotation * Vec3::NEG_Z;
+        assert!(
+            forward.dot(to_target) > 0.9999,
+            "frame {frame}: {forward} vs {to_target}"
+        );
+        checked += 1;
+    }
+    assert!(checked >= 3, "{checked} frames");
 }

@@ -181,6 +181,37 @@ impl CameraPath {
         Ok(path)
     }
 
+    /// The path moved by `transform` (rotation and uniform scale; a path in a model's space
+    /// placed where the model is): positions and targets transformed, rotations turned.
+    ///
+    /// ```
+    /// use bevy_walkthrough::film::{Aim, CameraPath, PathKey, Tcb, Timing};
+    /// use glam::{Affine3A, Quat, Vec3};
+    /// let key = PathKey { time: 0.0, position: Vec3::X, aim: Aim::Rotation(Quat::IDENTITY), fov_y: 0.8, tcb: Tcb::default() };
+    /// let path = CameraPath::new(vec![key], Timing::Keys).unwrap();
+    /// let moved = path.transformed(Affine3A::from_translation(Vec3::Y)).unwrap();
+    /// assert_eq!(moved.sample(0.0).position, Vec3::new(1.0, 1.0, 0.0));
+    /// ```
+    pub fn transformed(&self, transform: glam::Affine3A) -> Result<CameraPath, PathError> {
+        let (_, turn, _) = transform.to_scale_rotation_translation();
+        let keys = self
+            .keys
+            .iter()
+            .map(|k| PathKey {
+                position: transform.transform_point3(k.position),
+                aim: match k.aim {
+                    Aim::Rotation(r) => Aim::Rotation((turn * r).normalize()),
+                    Aim::LookAt { target, roll } => Aim::LookAt {
+                        target: transform.transform_point3(target),
+                        roll,
+                    },
+                },
+                ..*k
+            })
+            .collect();
+        CameraPath::new(keys, self.timing)
+    }
+
     /// The keys.
     pub fn keys(&self) -> &[PathKey] {
         &self.keys

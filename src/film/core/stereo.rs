@@ -9,7 +9,7 @@
 //! `e · (1 − C / Z)` between the eyes ([`Stereo::disparity`]), which has no vertical part and
 //! no keystone, unlike toed-in cameras.
 
-use glam::{Mat4, Vec3};
+use glam::{Mat4, UVec2, Vec2, Vec3};
 
 /// Which eye.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -69,7 +69,7 @@ impl Stereo {
     ///
     /// ```
     /// use bevy_walkthrough::film::stereo::{Eye, Stereo};
-    /// use glam::{Mat4, Vec3};
+    /// use glam::{Mat4, UVec2, Vec2, Vec3};
     /// let s = Stereo { interocular: 0.065, convergence: 3.0, fov_y: 0.8, aspect: 1.5, near: 0.1 };
     /// // A point on the convergence plane straight ahead lands mid-screen in both eyes.
     /// for eye in [Eye::Left, Eye::Right] {
@@ -110,6 +110,36 @@ impl Stereo {
         };
         let (a, f) = (at(z_near), at(z_far));
         [a[0], a[1], a[2], a[3], f[0], f[1], f[2], f[3]]
+    }
+
+    /// The eye's frustum as a sub-view of a wider symmetric one, for renderers that shear
+    /// a plain perspective that way (Bevy's `SubCameraView`): the eye's image is `size`
+    /// pixels at `offset` in a symmetric view of `full` pixels with the same vertical field
+    /// of view, for an eye image `width × height` (sizes scaled by 16 so that rounding the
+    /// full width moves the frustum by under 1/32 pixel).
+    ///
+    /// ```
+    /// use bevy_walkthrough::film::stereo::{Eye, Stereo};
+    /// let s = Stereo { interocular: 0.065, convergence: 3.0, fov_y: 0.8, aspect: 16.0 / 9.0, near: 0.1 };
+    /// let (full, offset, size) = s.sub_view(Eye::Left, 1280, 720);
+    /// assert_eq!((size.x, size.y, full.y), (1280 * 16, 720 * 16, 720 * 16));
+    /// // The left eye's window is shifted right: it is the right part of the wider view.
+    /// assert!(full.x > size.x && (offset.x - (full.x - size.x) as f32).abs() <= 0.5);
+    /// let (_, right, _) = s.sub_view(Eye::Right, 1280, 720);
+    /// assert_eq!(right.x, 0.0);
+    /// ```
+    pub fn sub_view(&self, eye: Eye, width: u32, height: u32) -> (UVec2, Vec2, UVec2) {
+        const SCALE: u32 = 16;
+        let w = self.half_window();
+        let shift = -self.eye_offset(eye).x;
+        let size = UVec2::new(width.max(1) * SCALE, height.max(1) * SCALE);
+        let full_x = (size.x as f32 * (1.0 + shift.abs() / w)).round() as u32;
+        let offset_x = size.x as f32 * (shift + shift.abs()) / (2.0 * w);
+        (
+            UVec2::new(full_x.max(size.x), size.y),
+            Vec2::new(offset_x, 0.0),
+            size,
+        )
     }
 
     /// Horizontal disparity (right eye minus left eye) of a point at depth `depth`, in

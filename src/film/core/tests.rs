@@ -269,3 +269,182 @@ mod stereo {
         }
     }
 }
+
+mod frames {
+    use super::super::frames::*;
+
+    const RED: [u8; 4] = [200, 10, 10, 255];
+    const BLUE: [u8; 4] = [10, 10, 200, 255];
+
+    fn eyes(w: u32, h: u32) -> (Picture, Picture) {
+        (Picture::filled(w, h, RED), Picture::filled(w, h, BLUE))
+    }
+
+    #[test]
+    fn every_layout_has_its_size_and_puts_each_eye_in_its_place() {
+        let (left, right) = eyes(6, 4);
+        for (layout, name) in StereoLayout::ALL {
+            assert_eq!(name.parse::<StereoLayout>(), Ok(layout));
+            assert_eq!(layout.to_string(), name);
+            let out = layout.compose(&left, &right).unwrap();
+            assert_eq!(out.len(), layout.streams().len(), "{name}");
+            let (w, h) = layout.output_size(6, 4);
+            for p in &out {
+                assert_eq!((p.width, p.height), (w, h), "{name}");
+                assert_eq!(p.rgba.len(), (w * h * 4) as usize);
+            }
+            let p = &out[0];
+            match layout {
+                StereoLayout::SideBySide | StereoLayout::SideBySideHalf => {
+                    assert_eq!((p.pixel(0, 0), p.pixel(w - 1, h - 1)), (RED, BLUE))
+                }
+                StereoLayout::TopBottom | StereoLayout::TopBottomHalf => {
+                    assert_eq!((p.pixel(w - 1, 0), p.pixel(0, h - 1)), (RED, BLUE))
+                }
+                StereoLayout::Separate => {
+                    assert_eq!((p.pixel(0, 0), out[1].pixel(0, 0)), (RED, BLUE))
+                }
+                StereoLayout::Anaglyph => {}
+            }
+        }
+        assert_eq!(StereoLayout::SideBySide.output_size(6, 4), (12, 4));
+        assert_eq!(StereoLayout::TopBottomHalf.output_size(6, 4), (6, 4));
+        assert!(
+            "sideways"
+                .parse::<StereoLayout>()
+                .unwrap_err()
+                .contains("sbs-half")
+        );
+    }
+
+    #[test]
+    fn squeezing_averages_the_columns_it_covers() {
+        // Alternate black and white columns squeeze to grey; an odd width keeps every column.
+        let stripes = |w: u32| {
+            let rgba = (0..w * 2)
+                .flat_map(|i| if i % 2 == 0 { [0, 0, 0, 255] } else { [255; 4] })
+                .collect();
+            Picture::new(w, 2, rgba).unwrap()
+        };
+        let even = stripes(8);
+        let out = &StereoLayout::SideBySideHalf.compose(&even, &even).unwrap()[0];
+        assert_eq!((out.width, out.height), (8, 2));
+        for x in 0..8 {
+            let [r, g, b, a] = out.pixel(x, 1);
+            assert!(
+                (127..=128).contains(&r) && r == g && g == b && a == 255,
+                "{x}: {r}"
+            );
+        }
+        // Five columns into two: each takes 2.5, so both see the middle one by half.
+        let odd = stripes(5).resized(2, 2);
+        let expect = |white: f32| (white * 255.0 / 2.5).round() as u8;
+        assert_eq!(odd.pixel(0, 0)[0], expect(1.0 + 0.5 * 0.0));
+        assert_eq!(odd.pixel(1, 0)[0], expect(1.0 + 0.0));
+        let half = StereoLayout::TopBottomHalf
+            .compose(&stripes(5), &stripes(5))
+            .unwrap();
+        assert_eq!((half[0].width, half[0].height), (5, 2));
+    }
+
+    #[test]
+    fn the_anaglyph_takes_red_from_the_left_and_cyan_from_the_right() {
+        let white = Picture::filled(3, 2, [255; 4]);
+        let black = Picture::filled(3, 2, [0, 0, 0, 255]);
+        let a = &StereoLayout::Anaglyph.compose(&white, &black).unwrap()[0];
+        assert_eq!(a.pixel(1, 1), [255, 0, 0, 255]);
+        let b = &StereoLayout::Anaglyph.compose(&black, &white).unwrap()[0];
+        assert_eq!(b.pixel(1, 1), [0, 255, 255, 255]);
+        // Red from the left eye's luminance: a pure green left eye still reads in red.
+        let green = Picture::filled(3, 2, [0, 255, 0, 255]);
+        let c = &StereoLayout::Anaglyph.compose(&green, &black).unwrap()[0];
+        assert_eq!(c.pixel(0, 0), [150, 0, 0, 255]);
+    }
+
+    #[test]
+    fn mismatched_or_short_pictures_are_errors() {
+        let (left, _) = eyes(6, 4);
+        let small = Picture::filled(5, 4, BLUE);
+        assert_eq!(
+            StereoLayout::SideBySide.compose(&left, &small),
+            Err(FrameError::EyesDiffer(6, 4, 5, 4))
+        );
+        let short = Picture {
+            width: 6,
+            height: 4,
+            rgba: vec![0; 10],
+        };
+        assert!(StereoLayout::Anaglyph.compose(&left, &short).is_err());
+        assert!(Picture::new(2, 2, vec![0; 15]).is_err());
+    }
+
+    #[test]
+    fn a_shot_has_seconds_times_fps_frames() {
+        assert_eq!(frame_count(6.0, 30), Ok(180));
+        assert_eq!(frame_count(1.0 / 3.0, 30), Ok(10));
+        assert_eq!(frame_count(0.34, 30), Ok(10));
+        for (s, fps) in [
+            (0.0, 30),
+            (-1.0, 30),
+            (f64::INFINITY, 30),
+            (1e9, 60),
+            (1.0, 0),
+        ] {
+            assert!(frame_count(s, fps).is_err(), "{s} s at {fps}");
+        }
+    }
+
+    #[test]
+    fn a_contact_sheet_tiles_shrunk_frames_in_rows() {
+        let frames: Vec<_> = (0..6u8)
+            .map(|i| Picture::filled(64, 36, [i * 40, 0, 0, 255]))
+            .collect();
+        let sheet = contact_sheet(&frames, 4, 32).unwrap();
+        assert_eq!((sheet.width, sheet.height), (4 * 36 + 4, 2 * 22 + 4));
+        // Frame 5 sits second in the second row.
+        assert_eq!(sheet.pixel(4 + 36 + 10, 4 + 22 + 10), [200, 0, 0, 255]);
+        assert!(contact_sheet(&[], 4, 32).is_none());
+    }
+}
+
+#[test]
+fn the_sub_view_of_a_symmetric_perspective_is_the_off_axis_frustum() {
+    use super::stereo::{Eye, Stereo};
+    // What Bevy's PerspectiveProjection::get_clip_from_view_for_sub takes from a sub-view.
+    let sub_view_frustum =
+        |s: &Stereo, (full, offset, size): (glam::UVec2, glam::Vec2, glam::UVec2)| {
+            let (fw, fh) = (full.x as f32, full.y as f32);
+            let top = s.near * (s.fov_y / 2.0).tan();
+            let right = top * fw / fh;
+            let (w, h) = (2.0 * right, 2.0 * top);
+            let oy = fh - (offset.y + size.y as f32);
+            (
+                -right + w * offset.x / fw,
+                -right + w * (offset.x + size.x as f32) / fw,
+                -top + h * oy / fh,
+                -top + h * (oy + size.y as f32) / fh,
+            )
+        };
+    for (e, c, fov, (w, h)) in [
+        (0.065, 3.0, 0.8, (1280, 720)),
+        (0.3, 1.2, 1.2, (641, 480)),
+        (0.065, 40.0, 0.5, (320, 180)),
+    ] {
+        let s = Stereo {
+            interocular: e,
+            convergence: c,
+            fov_y: fov,
+            aspect: w as f32 / h as f32,
+            near: 0.1,
+        };
+        for eye in [Eye::Left, Eye::Right] {
+            let (l, r, b, t) = s.frustum(eye);
+            let (l2, r2, b2, t2) = sub_view_frustum(&s, s.sub_view(eye, w, h));
+            // Within 1/20 pixel of the eye's image.
+            let px = (r - l) / w as f32 / 20.0;
+            for (a, b) in [(l, l2), (r, r2), (b, b2), (t, t2)] {
+                assert!((a - b).abs() < px, "{eye:?} {e} {c}: {a} vs {b}");
+            }
+        }
+    }
+}

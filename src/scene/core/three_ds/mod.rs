@@ -40,4 +40,7 @@ pub use error::{ThreeDsError, Warning};
 pub use geometry::{ObjectMesh, Primitive};
 pub use model::*;
 pub use parse::parse;
-pub use scene::{Animation, Channel, NodeContent, SceneGraph, SceneNode, Trs, Z_UP_TO_Y_UP};
+pub use scene::{
+    Animation, CameraMotion, CameraSample, Channel, NodeContent, SceneGraph, SceneNode, Trs,
+    Z_UP_TO_Y_UP, camera_motions,
+};

@@ -23,6 +23,7 @@
 //! stored vertices. The file stays in 3D Studio's Z-up space here; the loader converts.
 
 mod bake;
+mod cameras;
 mod evaluate;
 mod order;
 mod placement;
@@ -33,6 +34,7 @@ use glam::{Mat4, Quat, Vec3};
 use super::error::Warning;
 use super::geometry::{ObjectMesh, object_meshes};
 use super::model::ThreeDsFile;
+pub use cameras::{CameraMotion, CameraSample, MAX_CAMERA_SAMPLES, camera_motions};
 use evaluate::Evaluator;
 use plan::Plan;
 
