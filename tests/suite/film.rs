@@ -552,3 +552,46 @@ fn a_3ds_target_camera_becomes_a_path_that_keeps_its_target_in_view() {
     }
     assert!(checked >= 3, "{checked} frames");
 }
+
+#[test]
+#[ignore = "needs ../shared/corpus"]
+fn every_corpus_3ds_camera_makes_a_finite_path_and_roll_tracks_roll() {
+    use bevy_walkthrough::film::Timing;
+    use bevy_walkthrough::scene::three_ds;
+    let files = crate::corpus::files("3ds", |p| {
+        p.extension().is_some_and(|e| e.eq_ignore_ascii_case("3ds"))
+    });
+    let mut cameras = 0;
+    for file in &files {
+        let Ok(parsed) = three_ds::parse(&std::fs::read(file).unwrap()) else {
+            continue;
+        };
+        for motion in three_ds::camera_motions(&parsed) {
+            cameras += 1;
+            let keys = motion
+                .samples
+                .iter()
+                .map(|s| PathKey {
+                    time: s.frame / 30.0,
+                    position: s.position,
+                    aim: Aim::Rotation(s.rotation),
+                    fov_y: s.horizontal_fov.clamp(0.01, 3.1),
+                    tcb: Default::default(),
+                })
+                .collect();
+            let path = CameraPath::new(keys, Timing::Keys)
+                .unwrap_or_else(|e| panic!("{} {}: {e}", file.display(), motion.name));
+            assert!(path.keys().len() <= three_ds::scene::MAX_CAMERA_SAMPLES);
+            if file.ends_with("CameraRollAnim.3ds") {
+                // The roll track turns the camera about its view axis.
+                let (a, b) = (path.keys()[0], *path.keys().last().unwrap());
+                let (Aim::Rotation(ra), Aim::Rotation(rb)) = (a.aim, b.aim) else {
+                    unreachable!()
+                };
+                let up_turn = (ra * Vec3::Y).angle_between(rb * Vec3::Y).to_degrees();
+                assert!(up_turn > 10.0, "{}: up turned {up_turn:.1}°", motion.name);
+            }
+        }
+    }
+    assert!(cameras >= 3, "{cameras} cameras in the corpus");
+}
