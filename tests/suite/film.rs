@@ -595,3 +595,59 @@ fn every_corpus_3ds_camera_makes_a_finite_path_and_roll_tracks_roll() {
     }
     assert!(cameras >= 3, "{cameras} cameras in the corpus");
 }
+
+#[test]
+fn recording_advances_exactly_one_frame_per_update_and_waits_while_busy() {
+    let dir = temp_dir("film_movie_steps");
+    let mut app = film_app(&dir);
+    let recorder = MovieRecorder {
+        settle_frames: 0,
+        ..MovieRecorder::new(dir.join("movie"), 0.4, 25, UVec2::new(32, 18)).unwrap()
+    };
+    let camera = app.world_mut().spawn((Camera3d::default(), recorder)).id();
+    let elapsed = |app: &App| app.world().resource::<Time<Virtual>>().elapsed().as_nanos();
+    let phase = |app: &App| {
+        app.world()
+            .get::<MovieRecorder>(camera)
+            .unwrap()
+            .progress
+            .phase
+    };
+    app.update();
+    app.update();
+    assert_eq!(phase(&app), MoviePhase::Recording);
+    let mut steps = Vec::new();
+    for _ in 0..3 {
+        let before = elapsed(&app);
+        app.update();
+        steps.push(elapsed(&app) - before);
+    }
+    // Held (the app's own content still arriving): the clock stands still after one step.
+    app.world_mut()
+        .get_mut::<MovieRecorder>(camera)
+        .unwrap()
+        .hold = true;
+    for _ in 0..4 {
+        let before = elapsed(&app);
+        app.update();
+        steps.push(elapsed(&app) - before);
+    }
+    app.world_mut()
+        .get_mut::<MovieRecorder>(camera)
+        .unwrap()
+        .hold = false;
+    for _ in 0..8 {
+        let before = elapsed(&app);
+        app.update();
+        steps.push(elapsed(&app) - before);
+    }
+    // Frames 2–4 a step apart; frame 5 is stepped to, then waits (0) while held and is taken
+    // when released; frames 6–9 a step apart; after frame 9 the clock stops. Every frame is
+    // exactly 1/25 s of virtual time after the one before.
+    let f = 40_000_000;
+    assert_eq!(steps, [f, f, f, f, 0, 0, 0, 0, f, f, f, f, 0, 0, 0]);
+    // 10 frames asked (0.4 s at 25 fps): all requested, the last ones being written, and the
+    // camera rests (nothing left to show).
+    assert_eq!(phase(&app), MoviePhase::Writing);
+    assert!(!app.world().get::<Camera>(camera).unwrap().is_active);
+}

@@ -6,11 +6,13 @@
 //! and [`FrameExact`] is present, which makes the crate's plugins finish background work
 //! (roaming plans, map and LOD builds) in the frame that starts it. Before the first frame,
 //! virtual time stands still until the scene has settled: every `WorldAssetRoot` spawned,
-//! no LOD chain pending, [`MovieRecorder::hold`] off and `settle_frames` identical pictures
-//! in a row. Frames come back from the GPU with Bevy's `Screenshot`, a few frames late and
-//! in any order; the writer thread puts them in order.
+//! no LOD chain pending, no 3D Tiles request in flight, [`MovieRecorder::hold`] off and
+//! `settle_frames` identical pictures in a row. While recording, a frame whose content is
+//! still arriving by those checks (a tile streamed in, a scene spawned) waits for it with
+//! virtual time standing still, so what streams in shows in the same frame on every machine.
+//! Frames come back from the GPU with Bevy's `Screenshot`, a few frames late and in any
+//! order; the writer thread puts them in order. `drive` is the per-update work.
 
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -19,15 +21,16 @@ use bevy::camera::RenderTarget;
 use bevy::image::Image;
 use bevy::prelude::*;
 use bevy::render::render_resource::{TextureFormat, TextureUsages};
-use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
 use bevy::time::TimeUpdateStrategy;
-use bevy::world_serialization::WorldInstance;
 
-use super::frames::{Picture, StereoLayout, frame_count};
+mod drive;
+
+pub(crate) use drive::drive_movies;
+
+use super::frames::{StereoLayout, frame_count};
 use super::stereo::Eye;
 use super::stereo_rig::{copy_look, eye_camera, far_of, stereo_of};
-use super::writer::{Plan, VideoFormat, Writer, Written};
-use crate::lod::LodStats;
+use super::writer::{Plan, VideoFormat, Writer};
 
 /// Present while a [`MovieRecorder`] runs: work a plugin would move to a task pool is
 /// finished in the frame that starts it, so that what a frame shows does not depend on how
@@ -240,14 +243,11 @@ fn per_frame(seconds: f32, written: u32) -> f32 {
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Step {
     /// Probes so far, the last probe's hash and how many in a row matched it.
-    Settling {
-        probes: u32,
-        last: u64,
-        same: u32,
-    },
-    /// The next frame to render.
-    Recording(u32),
-    Writing,
+    Settling { probes: u32, last: u64, same: u32 },
+    /// The next frame to render, and updates it has waited for the scene.
+    Recording { next: u32, waited: u32 },
+    /// Every frame asked for; the cameras rest once the last one has rendered.
+    Writing { resting: bool },
 }
 
 /// The app's clock before the first recorder took it.
@@ -405,175 +405,6 @@ fn spawn_eye(
     eye
 }
 
-/// Whether the scene is still arriving: a world asset not yet spawned, LOD chains pending.
-fn scene_busy(
-    roots: &Query<(&WorldAssetRoot, Has<WorldInstance>)>,
-    assets: &AssetServer,
-    lod: Option<&LodStats>,
-) -> bool {
-    lod.is_some_and(|s| s.pending > 0)
-        || roots
-            .iter()
-            .any(|(root, spawned)| !spawned && !assets.load_state(&root.0).is_failed())
-}
-
-/// Probes while settling, renders frames while recording, and finishes.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn drive_movies(
-    mut commands: Commands,
-    mut recorders: Query<(Entity, &mut MovieRecorder, &mut MovieRun)>,
-    roots: Query<(&WorldAssetRoot, Has<WorldInstance>)>,
-    assets: Res<AssetServer>,
-    lod: Option<Res<LodStats>>,
-    mut virtual_time: ResMut<Time<Virtual>>,
-    mut finished: MessageWriter<MovieFinished>,
-) {
-    for (camera, mut recorder, mut run) in &mut recorders {
-        let mut end = None;
-        let news: Vec<Written> = match run.writer.news.lock() {
-            Ok(news) => news.try_iter().collect(),
-            Err(_) => vec![Written::Failed("the writer thread panicked".into())],
-        };
-        for news in news {
-            match news {
-                Written::Frame { seconds } => {
-                    recorder.progress.written += 1;
-                    run.seconds = seconds;
-                }
-                Written::Failed(e) => end = Some(Err(e)),
-                Written::Done(videos) => {
-                    end = Some(Ok(MovieSummary {
-                        dir: recorder.dir.clone(),
-                        frames: recorder.progress.written,
-                        videos,
-                        seconds_per_frame: per_frame(run.seconds, recorder.progress.written),
-                    }))
-                }
-            }
-        }
-        recorder.progress.seconds_per_frame = per_frame(run.seconds, recorder.progress.written);
-        if let Some(result) = end {
-            recorder.progress.phase = if result.is_ok() {
-                MoviePhase::Done
-            } else {
-                MoviePhase::Failed
-            };
-            if let Err(e) = &result {
-                warn!("MovieRecorder on {camera}: {e} (frames written so far are kept)");
-            }
-            print_progress(&recorder, &mut run.shown, true);
-            finished.write(MovieFinished { camera, result });
-            stop(&mut commands, camera, &run);
-            continue;
-        }
-        match run.step {
-            Step::Settling { probes, same, .. } => {
-                let busy = recorder.hold || scene_busy(&roots, &assets, lod.as_deref());
-                if busy && let Step::Settling { same, .. } = &mut run.step {
-                    *same = 0;
-                }
-                let settled = !busy && same >= recorder.settle_frames;
-                if settled || probes >= recorder.max_settle_frames {
-                    if !settled {
-                        warn!(
-                            "MovieRecorder on {camera}: the scene did not settle in {probes} frames; recording anyway"
-                        );
-                    }
-                    run.step = Step::Recording(0);
-                    recorder.progress.phase = MoviePhase::Recording;
-                } else {
-                    probe(&mut commands, camera, &run.targets[0]);
-                    if let Step::Settling { probes, .. } = &mut run.step {
-                        *probes += 1;
-                    }
-                    continue;
-                }
-            }
-            Step::Writing => {
-                print_progress(&recorder, &mut run.shown, false);
-                continue;
-            }
-            Step::Recording(_) => {}
-        }
-        let Step::Recording(index) = run.step else {
-            continue;
-        };
-        // Frame `index` is this update's state: time runs from the first frame on.
-        virtual_time.unpause();
-        for (eye, target) in run.targets.iter().enumerate() {
-            capture(&mut commands, camera, target, index, eye);
-        }
-        run.step = if index + 1 >= recorder.frames {
-            virtual_time.pause();
-            recorder.progress.phase = MoviePhase::Writing;
-            Step::Writing
-        } else {
-            Step::Recording(index + 1)
-        };
-        print_progress(&recorder, &mut run.shown, false);
-    }
-}
-
-/// Asks for a picture of frame `index`, eye `eye`, to go to the writer.
-fn capture(
-    commands: &mut Commands,
-    camera: Entity,
-    target: &Handle<Image>,
-    index: u32,
-    eye: usize,
-) {
-    commands.spawn(Screenshot::image(target.clone())).observe(
-        move |shot: On<ScreenshotCaptured>, runs: Query<&MovieRun>| {
-            let Ok(run) = runs.get(camera) else { return };
-            match picture(&shot.image) {
-                // Waits while the writer is a few frames behind.
-                Ok(p) => drop(run.writer.frames.send((index, eye, p))),
-                Err(e) => error!("MovieRecorder on {camera}: frame {index}: {e}"),
-            }
-        },
-    );
-}
-
-/// Asks for a settling probe: its picture's hash is compared with the last one.
-fn probe(commands: &mut Commands, camera: Entity, target: &Handle<Image>) {
-    commands.spawn(Screenshot::image(target.clone())).observe(
-        move |shot: On<ScreenshotCaptured>, mut runs: Query<&mut MovieRun>| {
-            let Ok(mut run) = runs.get_mut(camera) else {
-                return;
-            };
-            let hash = shot.image.data.as_deref().map_or(0, fnv1a);
-            if let Step::Settling { last, same, .. } = &mut run.step {
-                *same = if hash == *last { *same + 1 } else { 0 };
-                *last = hash;
-            }
-        },
-    );
-}
-
-fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
-    })
-}
-
-/// A read-back image as an RGBA picture.
-fn picture(image: &Image) -> Result<Picture, String> {
-    let (w, h) = (image.width(), image.height());
-    match (image.texture_descriptor.format, &image.data) {
-        (TextureFormat::Rgba8UnormSrgb | TextureFormat::Rgba8Unorm, Some(data)) => {
-            Picture::new(w, h, data.clone()).map_err(|e| e.to_string())
-        }
-        _ => {
-            let rgba = image
-                .clone()
-                .try_into_dynamic()
-                .map_err(|e| e.to_string())?
-                .to_rgba8();
-            Picture::new(w, h, rgba.into_raw()).map_err(|e| e.to_string())
-        }
-    }
-}
-
 /// Puts the camera back as it was, frees the eyes and, after the last recorder, the clock.
 fn stop(commands: &mut Commands, camera: Entity, run: &MovieRun) {
     let (eyes, target, active) = (run.eyes.clone(), run.own_target.clone(), run.was_active);
@@ -612,34 +443,5 @@ pub(crate) fn abandon_movie(
 ) {
     if let Ok(run) = runs.get(remove.entity) {
         stop(&mut commands, remove.entity, run);
-    }
-}
-
-/// The terminal progress bar (a line per 10 % when standard error is not a terminal).
-fn print_progress(recorder: &MovieRecorder, shown: &mut Option<u32>, last: bool) {
-    let p = &recorder.progress;
-    if !recorder.progress_bar || (*shown == Some(p.written) && !last) {
-        return;
-    }
-    *shown = Some(p.written);
-    let tty = std::io::stderr().is_terminal();
-    let tenth = |n: u32| n * 10 / p.total.max(1);
-    let step_done = p.written > 0 && tenth(p.written) != tenth(p.written - 1);
-    if !(tty || last || step_done) {
-        return;
-    }
-    let filled = (p.written as usize * 30) / p.total.max(1) as usize;
-    let bar = format!("{}{}", "#".repeat(filled), ".".repeat(30 - filled.min(30)));
-    let line = format!(
-        "movie {} [{bar}] {}/{} frames, {:.2} s/frame",
-        recorder.dir.display(),
-        p.written,
-        p.total,
-        p.seconds_per_frame
-    );
-    if tty && !last {
-        eprint!("\r{line}");
-    } else {
-        eprintln!("\r{line}");
     }
 }
