@@ -27,7 +27,7 @@ use bevy::mesh::morph::MeshMorphWeights;
 use bevy::mesh::skinning::SkinnedMesh;
 use bevy::picking::Pickable;
 use bevy::prelude::*;
-use bevy::tasks::{AsyncComputeTaskPool, Task, futures::check_ready};
+use bevy::tasks::{AsyncComputeTaskPool, Task};
 
 use super::chain::{ChainOptions, LodChain, build_chain, fade_bands};
 use super::convert::carry_morph_targets;
@@ -287,11 +287,7 @@ fn finish(
         &mut tasks
     {
         // Frame-exact recording waits: the levels appear a fixed frame after the mesh.
-        let ready = match exact {
-            Some(_) => Some(bevy::tasks::block_on(&mut task.0)),
-            None => check_ready(&mut task.0),
-        };
-        let Some(result) = ready else {
+        let Some(result) = FrameExact::poll(exact.is_some(), &mut task.0) else {
             continue;
         };
         commands.entity(entity).remove::<LodTask>();

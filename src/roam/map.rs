@@ -31,7 +31,7 @@ use bevy::ecs::system::SystemParam;
 use bevy::math::Affine3A;
 use bevy::platform::hash::FixedHasher;
 use bevy::prelude::*;
-use bevy::tasks::{AsyncComputeTaskPool, Task, block_on, poll_once};
+use bevy::tasks::{AsyncComputeTaskPool, Task};
 
 use super::agent::{Roam, RoamStats};
 use super::hierarchy::{Hierarchy, PlanMode};
@@ -269,11 +269,11 @@ pub(super) fn update_map(
     }
     // Frame-exact recording waits for the job: the map changes in a frame that does not
     // depend on the machine's speed.
-    let ready = |t: &mut Task<Done>| match exact {
-        true => Some(block_on(t)),
-        false => block_on(poll_once(t)),
-    };
-    if let Some(done) = map.job.as_mut().and_then(|(_, t)| ready(t)) {
+    if let Some(done) = map
+        .job
+        .as_mut()
+        .and_then(|(_, t)| FrameExact::poll(exact, t))
+    {
         map.job = None;
         install(map, done);
         stats.map = map.stats.clone();

@@ -616,31 +616,23 @@ fn recording_advances_exactly_one_frame_per_update_and_waits_while_busy() {
     app.update();
     app.update();
     assert_eq!(phase(&app), MoviePhase::Recording);
+    // The virtual time each of `n` updates advances, with the recorder held or not.
+    let run = |app: &mut App, hold: bool, n: usize, steps: &mut Vec<u128>| {
+        app.world_mut()
+            .get_mut::<MovieRecorder>(camera)
+            .unwrap()
+            .hold = hold;
+        for _ in 0..n {
+            let before = elapsed(app);
+            app.update();
+            steps.push(elapsed(app) - before);
+        }
+    };
     let mut steps = Vec::new();
-    for _ in 0..3 {
-        let before = elapsed(&app);
-        app.update();
-        steps.push(elapsed(&app) - before);
-    }
+    run(&mut app, false, 3, &mut steps);
     // Held (the app's own content still arriving): the clock stands still after one step.
-    app.world_mut()
-        .get_mut::<MovieRecorder>(camera)
-        .unwrap()
-        .hold = true;
-    for _ in 0..4 {
-        let before = elapsed(&app);
-        app.update();
-        steps.push(elapsed(&app) - before);
-    }
-    app.world_mut()
-        .get_mut::<MovieRecorder>(camera)
-        .unwrap()
-        .hold = false;
-    for _ in 0..8 {
-        let before = elapsed(&app);
-        app.update();
-        steps.push(elapsed(&app) - before);
-    }
+    run(&mut app, true, 4, &mut steps);
+    run(&mut app, false, 8, &mut steps);
     // Frames 2–4 a step apart; frame 5 is stepped to, then waits (0) while held and is taken
     // when released; frames 6–9 a step apart; after frame 9 the clock stops. Every frame is
     // exactly 1/25 s of virtual time after the one before.

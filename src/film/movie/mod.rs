@@ -38,6 +38,18 @@ use super::writer::{Plan, VideoFormat, Writer};
 #[derive(Resource, Debug, Default, Clone, Copy)]
 pub struct FrameExact;
 
+impl FrameExact {
+    /// A background task's result: waited for while `exact` (a [`FrameExact`] exists), so
+    /// it lands in a frame that does not depend on the machine's speed; else only if done.
+    pub fn poll<T>(exact: bool, task: &mut bevy::tasks::Task<T>) -> Option<T> {
+        if exact {
+            Some(bevy::tasks::block_on(task))
+        } else {
+            bevy::tasks::block_on(bevy::tasks::futures_lite::future::poll_once(task))
+        }
+    }
+}
+
 /// Stereo 3D for a [`MovieRecorder`]: two off-axis eyes (as [`StereoRig`](super::StereoRig)),
 /// each rendered at the recorder's size, laid out by `layout`.
 #[derive(Debug, Clone, Copy, PartialEq, Reflect)]
